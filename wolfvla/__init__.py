@@ -1,0 +1,16 @@
+"""wolfvla: whole-body humanoid locomotion learned from optimal control.
+
+The package follows the pipeline: ``robot`` -> ``ocp`` -> ``sim`` -> ``instructions``
+-> ``dataset`` -> ``policy`` -> ``env``/``benchmark`` -> ``reports``.
+"""
+
+import os
+
+# Headless rendering (Mesa EGL works on CPU machines) and one OpenMP thread per
+# process: parallelism comes from worker processes (FACTS.md: two threads gave at
+# most 10% and were 7x slower with the other core busy). Set before the engines load.
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+__version__ = "0.1.0"

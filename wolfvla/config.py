@@ -1,0 +1,53 @@
+"""Presets: tiny (CI, minutes on 2 cores), small (hours on a CPU), paper (cluster).
+
+A preset is a config object, not an ``if`` branch: each pipeline stage reads its
+own dataclass from it. ``WOLFVLA_SMOKE=1`` (set by the test command) makes the
+notebooks pick the tiny preset.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field, replace
+
+
+@dataclass(frozen=True)
+class StandConfig:
+    """The standing check that opens the main job.
+
+    duration_s: seconds of physics with the standing servos.
+    video_s: seconds of ego-camera video written from it.
+    """
+
+    duration_s: float = 3.0
+    video_s: float = 3.0
+
+    def __post_init__(self):
+        if self.duration_s <= 0 or not 0 < self.video_s <= self.duration_s:
+            raise ValueError("need duration_s > 0 and 0 < video_s <= duration_s")
+
+
+@dataclass(frozen=True)
+class Preset:
+    """Everything the main job needs, one field per pipeline stage."""
+
+    name: str
+    stand: StandConfig = field(default_factory=StandConfig)
+
+
+PRESETS: dict[str, Preset] = {
+    "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0)),
+    "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0)),
+    "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0)),
+}
+
+
+def get_preset(name: str, **overrides) -> Preset:
+    if name not in PRESETS:
+        raise ValueError(f"unknown preset {name!r}; choose one of {', '.join(PRESETS)}")
+    return replace(PRESETS[name], **overrides) if overrides else PRESETS[name]
+
+
+def smoke_mode() -> bool:
+    """True when notebooks should run their tiny, fast variant (CI, nbval)."""
+    return os.environ.get("WOLFVLA_SMOKE", "0") not in ("", "0", "false", "False")

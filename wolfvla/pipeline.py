@@ -1,0 +1,63 @@
+"""The main job: every pipeline stage that exists, run on one preset.
+
+Today: load RH5 in both engines, let it stand in MuJoCo physics, write an
+ego-camera video and a figure. Each later stage appends itself here.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from wolfvla.config import Preset
+from wolfvla.reports.figures import standing_figure
+from wolfvla.robot import RobotModel
+from wolfvla.sim.render import ChaseCamera, EgoCamera
+from wolfvla.sim.standing import stand
+from wolfvla.sim.video import write_mp4
+from wolfvla.sim.world import World
+
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_stand_stage(preset: Preset, figures_dir: Path) -> dict:
+    robot = RobotModel.load()
+    world = World(robot)
+    ego = EgoCamera(world.model)
+    frames = [ego.render(world.data)]
+    video_steps = int(round(preset.stand.video_s / world.control_period_s))
+    steps = int(round(preset.stand.duration_s / world.control_period_s))
+    bar = tqdm(total=steps, desc="standing in physics", unit="step", leave=False)
+
+    def record(w: World) -> None:
+        if len(frames) <= video_steps:
+            frames.append(ego.render(w.data))
+        bar.update()
+
+    start = time.perf_counter()
+    log = stand(world, preset.stand.duration_s, on_step=record)
+    wall = time.perf_counter() - start
+    bar.close()
+    chase = ChaseCamera(world.model).render(world.data)
+    fps = 1.0 / world.control_period_s
+    video = write_mp4(frames, figures_dir / "standing_ego.mp4", fps)
+    figure = standing_figure(log, frames[0], frames[-1], chase, figures_dir / "standing.png")
+    ego.close()
+    return {
+        "robot": {"nq": robot.pin_model.nq, "nv": robot.pin_model.nv,
+                  "actuated_joints": len(robot.actuated_joints),
+                  "mass_kg": round(float(sum(i.mass for i in robot.pin_model.inertias)), 3)},
+        **{k: (round(v, 5) if isinstance(v, float) else v) for k, v in log.summary().items()},
+        "simulator_warnings": world.warnings(),
+        "realtime_factor_with_rendering": round(preset.stand.duration_s / wall, 2),
+        "video": str(video.relative_to(REPO_ROOT) if video.is_relative_to(REPO_ROOT) else video),
+        "figure": str(figure.relative_to(REPO_ROOT) if figure.is_relative_to(REPO_ROOT) else figure),
+    }
+
+
+def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures") -> dict:
+    report = {"preset": preset.name}
+    report["stand"] = run_stand_stage(preset, Path(figures_dir))
+    return report

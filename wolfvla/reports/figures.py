@@ -1,0 +1,52 @@
+"""Figures written into ``figures/`` by the main job and the notebooks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from wolfvla.sim.standing import StandingLog  # noqa: E402
+
+
+def standing_figure(log: StandingLog, ego_first: np.ndarray, ego_last: np.ndarray,
+                    chase: np.ndarray, path: Path) -> Path:
+    """Ego views at start and end, a third-person view, base height and CoM over time."""
+    fig = plt.figure(figsize=(12, 5.2), dpi=90)
+    grid = fig.add_gridspec(2, 4, width_ratios=(1, 1, 1.4, 1))
+    for k, (image, title) in enumerate(
+        [(ego_first, "ego camera, t = 0"), (ego_last, f"ego camera, t = {log.t[-1]:.1f} s"),
+         (chase, "third person, end")]
+    ):
+        ax = fig.add_subplot(grid[0, k] if k < 2 else grid[:, 2])
+        ax.imshow(image)
+        ax.set_title(title, fontsize=9)
+        ax.axis("off")
+    t = np.asarray(log.t)
+    h = np.asarray(log.base_height)
+    com = np.asarray(log.com)
+    ax = fig.add_subplot(grid[1, :2])
+    ax.plot(t, (h - h[0]) * 1000, label="base height drift")
+    ax.plot(t, (com[:, 2] - com[0, 2]) * 1000, label="CoM height drift")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("[mm]")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    ax = fig.add_subplot(grid[:, 3])
+    ax.plot(com[:, 1] * 1000, com[:, 0] * 1000, ".-", ms=2)
+    ax.set_xlabel("CoM y [mm]")
+    ax.set_ylabel("CoM x [mm]")
+    ax.set_title("CoM path (sole midpoint = 0)", fontsize=9)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    fig.suptitle("RH5 standing in MuJoCo physics (joint servos + static feed-forward)", fontsize=11)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path

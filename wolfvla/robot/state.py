@@ -1,0 +1,69 @@
+"""Conversion between MuJoCo's and Pinocchio's state conventions.
+
+MuJoCo free joint: qpos = (x, y, z, qw, qx, qy, qz), qvel = (linear velocity in the
+*world* frame, angular velocity in the body frame). Pinocchio free flyer:
+q = (x, y, z, qx, qy, qz, qw), v = (linear and angular velocity, both in the
+*body* frame). Hinges follow; MuJoCo may order them differently, so the maps in
+:class:`~wolfvla.robot.model.RobotModel` are used rather than slicing.
+
+All observations, trajectories and datasets in wolfvla use Pinocchio's convention.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wolfvla.robot.model import RobotModel
+
+
+def quat_wxyz_to_matrix(q: np.ndarray) -> np.ndarray:
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def mujoco_to_pinocchio_q(robot: RobotModel, qpos: np.ndarray) -> np.ndarray:
+    a = robot.mj_root_qpos_adr
+    q = np.empty(robot.pin_model.nq)
+    q[:3] = qpos[a:a + 3]
+    q[3:6] = qpos[a + 4:a + 7]
+    q[6] = qpos[a + 3]
+    q[7:] = qpos[robot.mj_qpos_adr]
+    return q
+
+
+def mujoco_to_pinocchio_v(robot: RobotModel, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:
+    a, d = robot.mj_root_qpos_adr, robot.mj_root_dof_adr
+    rot = quat_wxyz_to_matrix(qpos[a + 3:a + 7])
+    v = np.empty(robot.pin_model.nv)
+    v[:3] = rot.T @ qvel[d:d + 3]
+    v[3:6] = qvel[d + 3:d + 6]
+    v[6:] = qvel[robot.mj_dof_adr]
+    return v
+
+
+def mujoco_to_pinocchio(robot: RobotModel, qpos: np.ndarray, qvel: np.ndarray):
+    """(q, v) in Pinocchio's convention from MuJoCo's (qpos, qvel)."""
+    return mujoco_to_pinocchio_q(robot, qpos), mujoco_to_pinocchio_v(robot, qpos, qvel)
+
+
+def pinocchio_to_mujoco(robot: RobotModel, q: np.ndarray, v: np.ndarray | None = None,
+                        qpos: np.ndarray | None = None, qvel: np.ndarray | None = None):
+    """Write (q, v) into MuJoCo's (qpos, qvel) arrays (new ones unless given)."""
+    m = robot.mj_model
+    qpos = m.qpos0.copy() if qpos is None else qpos
+    qvel = np.zeros(m.nv) if qvel is None else qvel
+    a, d = robot.mj_root_qpos_adr, robot.mj_root_dof_adr
+    qpos[a:a + 3] = q[:3]
+    qpos[a + 3] = q[6]
+    qpos[a + 4:a + 7] = q[3:6]
+    qpos[robot.mj_qpos_adr] = q[7:]
+    if v is not None:
+        rot = quat_wxyz_to_matrix(qpos[a + 3:a + 7])
+        qvel[d:d + 3] = rot @ v[:3]
+        qvel[d + 3:d + 6] = v[3:6]
+        qvel[robot.mj_dof_adr] = v[6:]
+    return qpos, qvel

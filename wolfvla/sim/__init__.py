@@ -1,0 +1,1 @@
+"""MuJoCo execution: physics world, servos, fall detection, cameras, video."""

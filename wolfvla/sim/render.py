@@ -1,0 +1,49 @@
+"""Offscreen rendering: the ego-centric head camera and a third-person chase view.
+
+EGL on the CPU (Mesa llvmpipe) is set in ``wolfvla/__init__``. Scenes keep
+shadows off (``shadowsize="0"``), which is what makes CPU rendering fast.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from wolfvla.robot import rh5_constants as rh5
+
+
+class EgoCamera:
+    """The robot's head camera: 224 x 224 RGB, 120 degree field of view."""
+
+    def __init__(self, model: mujoco.MjModel, height: int = rh5.EGO_IMAGE_SIZE[0],
+                 width: int = rh5.EGO_IMAGE_SIZE[1], camera: str = rh5.HEAD_CAMERA):
+        self.camera = camera
+        self.renderer = mujoco.Renderer(model, height=height, width=width)
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        self.renderer.update_scene(data, camera=self.camera)
+        return self.renderer.render()
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
+class ChaseCamera:
+    """A third-person camera that follows the robot's base."""
+
+    def __init__(self, model: mujoco.MjModel, height: int = 240, width: int = 320,
+                 distance: float = 4.0, azimuth: float = 135.0, elevation: float = -20.0):
+        self.renderer = mujoco.Renderer(model, height=height, width=width)
+        self.camera = mujoco.MjvCamera()
+        self.camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        self.camera.trackbodyid = model.body(rh5.ROOT_BODY).id
+        self.camera.distance = distance
+        self.camera.azimuth = azimuth
+        self.camera.elevation = elevation
+
+    def render(self, data: mujoco.MjData) -> np.ndarray:
+        self.renderer.update_scene(data, camera=self.camera)
+        return self.renderer.render()
+
+    def close(self) -> None:
+        self.renderer.close()
