@@ -28,12 +28,13 @@ if ((${#missing[@]})); then
 fi
 
 # -- 2. Python 3.12 and the virtual environment -----------------------------------
-find_python() {
-    local candidate
-    for candidate in python3.12 "$(command -v pyenv >/dev/null && pyenv root)"/versions/3.12*/bin/python3.12 \
-                     "$HOME"/.pyenv/versions/3.12*/bin/python3.12 /usr/local/bin/python3.12; do
-        if [ -n "$candidate" ] && command -v "$candidate" >/dev/null 2>&1; then
-            command -v "$candidate"; return 0
+find_python() {  # the first candidate that really runs Python 3.12 (pyenv shims may not)
+    local candidate root=""
+    command -v pyenv >/dev/null 2>&1 && root=$(pyenv root)
+    for candidate in "$root"/versions/3.12*/bin/python3.12 "$HOME"/.pyenv/versions/3.12*/bin/python3.12 \
+                     python3.12 /usr/local/bin/python3.12 /usr/bin/python3.12; do
+        if "$candidate" -c 'import sys; assert sys.version_info[:2] == (3, 12)' >/dev/null 2>&1; then
+            echo "$candidate"; return 0
         fi
     done
     return 1
