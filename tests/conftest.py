@@ -6,6 +6,8 @@ import os
 
 import pytest
 
+import wolfvla  # noqa: F401  (selects headless EGL rendering before any test imports mujoco)
+
 os.environ.setdefault("WOLFVLA_SMOKE", "1")  # inherited by the nbval kernels
 
 

@@ -12,13 +12,24 @@ import numpy as np
 from wolfvla.robot import rh5_constants as rh5
 
 
+def _renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    try:
+        return mujoco.Renderer(model, height=height, width=width)
+    except mujoco.FatalError as exc:
+        raise RuntimeError(
+            "MuJoCo could not create an OpenGL context. Import wolfvla before mujoco (it sets "
+            "MUJOCO_GL=egl for headless rendering) or set MUJOCO_GL=egl yourself; the EGL/Mesa "
+            "libraries come with scripts/setup.sh."
+        ) from exc
+
+
 class EgoCamera:
     """The robot's head camera: 224 x 224 RGB, 120 degree field of view."""
 
     def __init__(self, model: mujoco.MjModel, height: int = rh5.EGO_IMAGE_SIZE[0],
                  width: int = rh5.EGO_IMAGE_SIZE[1], camera: str = rh5.HEAD_CAMERA):
         self.camera = camera
-        self.renderer = mujoco.Renderer(model, height=height, width=width)
+        self.renderer = _renderer(model, height, width)
 
     def render(self, data: mujoco.MjData) -> np.ndarray:
         self.renderer.update_scene(data, camera=self.camera)
@@ -33,7 +44,7 @@ class ChaseCamera:
 
     def __init__(self, model: mujoco.MjModel, height: int = 240, width: int = 320,
                  distance: float = 4.0, azimuth: float = 135.0, elevation: float = -20.0):
-        self.renderer = mujoco.Renderer(model, height=height, width=width)
+        self.renderer = _renderer(model, height, width)
         self.camera = mujoco.MjvCamera()
         self.camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
         self.camera.trackbodyid = model.body(rh5.ROOT_BODY).id
