@@ -36,6 +36,44 @@ def _cmd_robot(args) -> int:
     return 0
 
 
+SOLVE_REPORT_KEYS = (
+    "family", "converged", "iterations", "solve_s", "motion_s", "max_joint_limit_ratio",
+    "max_velocity_ratio", "max_torque_ratio", "friction_cone_ok", "max_cop_ratio",
+    "min_mid_swing_clearance_m", "final_target_error_m", "accepted", "failures",
+)
+
+
+def _parse_params(pairs: list[str]) -> dict[str, str]:
+    params = {}
+    for pair in pairs:
+        name, sep, value = pair.partition("=")
+        if not sep or not name:
+            raise UsageError(f"--param wants NAME=VALUE, got {pair!r}")
+        params[name] = value
+    return params
+
+
+def _cmd_solve(args) -> int:
+    from pathlib import Path
+
+    from wolfvla.ocp import make_skill, synthesize
+
+    out = Path(args.out)
+    if out.suffix != ".npz":
+        raise UsageError(f"--out must end in .npz, got {out}")
+    try:
+        skill = make_skill(args.family, **_parse_params(args.param))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    traj = synthesize(skill, seed=args.seed)
+    traj.save(out)
+    report = {k: traj.report[k] for k in SOLVE_REPORT_KEYS}
+    report["params"] = traj.params
+    report["out"] = str(out)
+    print(json.dumps(report))
+    return 0 if traj.accepted else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="wolfvla",
@@ -47,6 +85,17 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_cmd_run)
     robot = sub.add_parser("robot", help="print the robot model's summary")
     robot.set_defaults(func=_cmd_robot)
+    from wolfvla.ocp.skills import SKILLS
+
+    solve = sub.add_parser("solve", help="solve one motion (OCP) and save it as a trajectory",
+                           description="Solve a task family's OCP; prints the feasibility report as JSON. "
+                                       "Exit status 0 accepted, 1 rejected, 2 bad input.")
+    solve.add_argument("family", metavar="FAMILY", help=f"one of: {', '.join(SKILLS)}")
+    solve.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                       help="a skill parameter, e.g. distance=1.5 (repeatable)")
+    solve.add_argument("--seed", type=int, default=0)
+    solve.add_argument("--out", required=True, metavar="PATH.npz")
+    solve.set_defaults(func=_cmd_solve)
     return parser
 
 
