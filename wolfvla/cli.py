@@ -19,7 +19,35 @@ def _cmd_run(args) -> int:
 
     report = run_main_job(get_preset(args.preset))
     print(json.dumps(report, indent=2))
-    return 0 if not report["stand"]["fell"] else 1
+    ok = not report["stand"]["fell"] and all(r["accepted"] for r in report["solve"].values())
+    return 0 if ok else 1
+
+
+def _cmd_preview(args) -> int:
+    from pathlib import Path
+
+    from wolfvla.trajectory import Trajectory
+    from wolfvla.viz.meshcat_view import animate, open_viewer, show_terrain, static_html
+
+    try:
+        traj = Trajectory.load(args.trajectory)
+    except FileNotFoundError as exc:
+        raise UsageError(str(exc)) from None
+    viz = open_viewer()
+    show_terrain(viz, traj.terrain)
+    animate(viz, traj.q, traj.dt)
+    if args.html:
+        Path(args.html).write_text(static_html(viz))
+        print(f"wrote {args.html}")
+        return 0
+    print(f"meshcat: {viz.viewer.url()}  (press the play button; Ctrl-C to quit)")
+    import time
+
+    try:
+        while True:
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        return 0
 
 
 def _cmd_robot(args) -> int:
@@ -96,6 +124,10 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--seed", type=int, default=0)
     solve.add_argument("--out", required=True, metavar="PATH.npz")
     solve.set_defaults(func=_cmd_solve)
+    preview = sub.add_parser("preview", help="show a trajectory in meshcat (or export it as HTML)")
+    preview.add_argument("trajectory", metavar="TRAJ.npz")
+    preview.add_argument("--html", metavar="OUT.html", help="write a self-contained HTML animation and exit")
+    preview.set_defaults(func=_cmd_preview)
     return parser
 
 

@@ -28,17 +28,31 @@ class StandConfig:
 
 
 @dataclass(frozen=True)
+class SolveConfig:
+    """The OCP stage of the main job: one motion of each family.
+
+    small: solve the quick SMALL_PARAMS instance of each family (else its defaults).
+    """
+
+    families: tuple[str, ...] = (
+        "walk_forward", "side_walk", "stairs_up", "stairs_up_down", "turn", "squat", "walk_around",
+    )
+    small: bool = True
+
+
+@dataclass(frozen=True)
 class Preset:
     """Everything the main job needs, one field per pipeline stage."""
 
     name: str
     stand: StandConfig = field(default_factory=StandConfig)
+    solve: SolveConfig = field(default_factory=SolveConfig)
 
 
 PRESETS: dict[str, Preset] = {
-    "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0)),
-    "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0)),
-    "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0)),
+    "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0), solve=SolveConfig(small=True)),
+    "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0), solve=SolveConfig(small=False)),
+    "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0), solve=SolveConfig(small=False)),
 }
 
 

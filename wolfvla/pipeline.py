@@ -1,7 +1,7 @@
 """The main job: every pipeline stage that exists, run on one preset.
 
-Today: load RH5 in both engines, let it stand in MuJoCo physics, write an
-ego-camera video and a figure. Each later stage appends itself here.
+Today: load RH5 in both engines, let it stand in MuJoCo physics (ego-camera video
+and figure), then solve one OCP per task family. Each later stage appends itself here.
 """
 
 from __future__ import annotations
@@ -52,12 +52,43 @@ def run_stand_stage(preset: Preset, figures_dir: Path) -> dict:
         **{k: (round(v, 5) if isinstance(v, float) else v) for k, v in log.summary().items()},
         "simulator_warnings": world.warnings(),
         "realtime_factor_with_rendering": round(preset.stand.duration_s / wall, 2),
-        "video": str(video.relative_to(REPO_ROOT) if video.is_relative_to(REPO_ROOT) else video),
-        "figure": str(figure.relative_to(REPO_ROOT) if figure.is_relative_to(REPO_ROOT) else figure),
+        "video": _relative(video),
+        "figure": _relative(figure),
     }
 
 
-def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures") -> dict:
+def run_solve_stage(preset: Preset, figures_dir: Path, out_dir: Path) -> dict:
+    """One OCP solve per family; trajectories saved, an overview figure of the walk."""
+    from wolfvla.ocp import make_skill, synthesize
+    from wolfvla.ocp.skills import SMALL_PARAMS
+    from wolfvla.reports.trajectory_plots import trajectory_overview
+
+    robot = RobotModel.load()
+    results = {}
+    for family in tqdm(preset.solve.families, desc="solving OCPs", unit="motion", leave=False):
+        params = SMALL_PARAMS[family] if preset.solve.small else {}
+        traj = synthesize(make_skill(family, **params))
+        path = traj.save(out_dir / "trajectories" / f"{family}.npz")
+        results[family] = {k: traj.report[k] for k in ("accepted", "iterations", "solve_s", "motion_s")}
+        results[family]["path"] = _relative(path)
+        if family == "walk_forward":
+            import matplotlib.pyplot as plt
+
+            fig = trajectory_overview(traj, robot, figures_dir / "ocp_walk_forward.png")
+            plt.close(fig)
+    return results
+
+
+def _relative(path: Path) -> str:
+    path = Path(path).resolve()
+    return str(path.relative_to(REPO_ROOT) if path.is_relative_to(REPO_ROOT) else path)
+
+
+def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
+                 out_dir: Path | None = None) -> dict:
+    figures_dir = Path(figures_dir)
+    out_dir = Path(out_dir) if out_dir is not None else REPO_ROOT / "data" / "runs" / preset.name
     report = {"preset": preset.name}
-    report["stand"] = run_stand_stage(preset, Path(figures_dir))
+    report["stand"] = run_stand_stage(preset, figures_dir)
+    report["solve"] = run_solve_stage(preset, figures_dir, out_dir)
     return report

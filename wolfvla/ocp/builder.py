@@ -144,7 +144,7 @@ class ProblemBuilder:
         for foot, fid in self.foot_ids.items():
             m = data.oMf[fid]
             yaw = float(np.arctan2(m.rotation[1, 0], m.rotation[0, 0]))
-            out[foot] = FootPose(*m.translation, yaw=yaw)
+            out[foot] = FootPose(*(float(c) for c in m.translation), yaw=yaw)
         return out
 
     # -- references --------------------------------------------------------------------

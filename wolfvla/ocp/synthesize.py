@@ -39,8 +39,8 @@ def synthesize(skill: Skill, builder: ProblemBuilder | None = None, seed: int = 
                    "motion_s": round(traj.duration_s, 4),
                    "warm_started": guess is not None}
     traj.footsteps = [
-        {"swing": p.swing, "x": p.target.x, "y": p.target.y, "z": p.target.z, "yaw": p.target.yaw,
-         "knots": p.knots} for p in phases if isinstance(p, Step)
+        {"swing": p.swing, "x": float(p.target.x), "y": float(p.target.y), "z": float(p.target.z),
+         "yaw": float(p.target.yaw), "knots": p.knots} for p in phases if isinstance(p, Step)
     ]
     return traj
 
