@@ -30,9 +30,11 @@ import numpy as np
 import wolfvla  # noqa: F401  (sets headless rendering before MuJoCo loads)
 from wolfvla import dynamics
 from wolfvla.config import smoke_mode
+from wolfvla.reports.notebook import setup_notebook
 from wolfvla.robot import RobotModel, rh5_constants as rh5
 
 SMOKE = smoke_mode()
+setup_notebook()
 robot = RobotModel.load()
 pm = robot.pin_model
 print(f"nq = {pm.nq}, nv = {pm.nv}, actuated joints = {len(robot.actuated_joints)}")
@@ -64,7 +66,7 @@ S = dynamics.selection_matrix(pm)
 J = dynamics.contact_jacobians(pm, q)
 print("M", M.shape, " b", b.shape, " S", S.shape, " J_k", {k: j.shape for k, j in J.items()})
 
-fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), dpi=70)
+fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
 im = axes[0].imshow(np.log10(np.abs(M) + 1e-6), cmap="viridis")
 axes[0].set_title("log10 |M(q)|: base (0-5), legs, torso, arms")
 fig.colorbar(im, ax=axes[0], shrink=0.8)
@@ -140,7 +142,7 @@ from wolfvla.sim.world import World
 world = World(robot)
 ego = EgoCamera(world.model).render(world.data)
 chase = ChaseCamera(world.model, height=224, width=300).render(world.data)
-fig, axes = plt.subplots(1, 2, figsize=(8, 3.3), dpi=70)
+fig, axes = plt.subplots(1, 2, figsize=(8, 3.3))
 for ax, image, title in zip(axes, [ego, chase], ["ego camera (224 x 224, 120°)", "third person"]):
     ax.imshow(image)
     ax.set_title(title)

@@ -28,6 +28,7 @@ import numpy as np
 
 import wolfvla  # noqa: F401
 from wolfvla.config import smoke_mode
+from wolfvla.reports.notebook import setup_notebook
 from wolfvla.ocp import make_skill, synthesize
 from wolfvla.ocp.builder import ProblemBuilder
 from wolfvla.ocp.costs import WEIGHTS
@@ -38,7 +39,7 @@ from wolfvla.reports import trajectory_plots as plots
 from wolfvla.robot import RobotModel
 
 SMOKE = smoke_mode()
-plt.rcParams["figure.dpi"] = 55  # keeps the stored outputs small
+setup_notebook()
 robot = RobotModel.load()
 builder = ProblemBuilder(robot)
 x0 = builder.x_standing.copy()

@@ -25,3 +25,20 @@ def robot():
     from wolfvla.robot import RobotModel
 
     return RobotModel.load()
+
+
+@pytest.fixture(scope="session")
+def small_trajectories():
+    """The quick instance of every task family, solved once per session."""
+    from wolfvla.ocp import make_skill, synthesize
+    from wolfvla.ocp.skills import SMALL_PARAMS
+
+    return {family: synthesize(make_skill(family, **params)) for family, params in SMALL_PARAMS.items()}
+
+
+@pytest.fixture(scope="session")
+def default_trajectories():
+    """Every task family at its default parameters (about a minute on 2 cores)."""
+    from wolfvla.ocp import SKILLS, make_skill, synthesize
+
+    return {family: synthesize(make_skill(family)) for family in SKILLS}

@@ -19,8 +19,50 @@ def _cmd_run(args) -> int:
 
     report = run_main_job(get_preset(args.preset))
     print(json.dumps(report, indent=2))
-    ok = not report["stand"]["fell"] and all(r["accepted"] for r in report["solve"].values())
+    ok = (not report["stand"]["fell"] and all(r["accepted"] for r in report["solve"].values())
+          and all(r["accepted"] for r in report["execute"].values()))
     return 0 if ok else 1
+
+
+def _cmd_execute(args) -> int:
+    from pathlib import Path
+
+    import numpy as np
+
+    from wolfvla.scene.spec import SceneSpec
+    from wolfvla.sim.execute import ExecutionConfig, execute, scene_robot
+    from wolfvla.sim.video import write_gif, write_mp4
+    from wolfvla.trajectory import Trajectory
+
+    try:
+        traj = Trajectory.load(args.trajectory)
+        scene = SceneSpec.load(args.scene) if args.scene else None
+        robot, scene = scene_robot(traj, scene)
+        config = ExecutionConfig(mode=args.mode, render=args.render, chase=args.render,
+                                 target_noise=args.noise, noise_seed=args.seed)
+    except (FileNotFoundError, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+    if not traj.accepted and not args.force:
+        raise UsageError(f"{args.trajectory} was rejected by its checks ({traj.report.get('failures')}); "
+                         "--force executes it anyway")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} exists and is not a folder")
+    episode = execute(traj, robot, config)
+    out.mkdir(parents=True, exist_ok=True)
+    scene.save(out / "scene.json")
+    tmp = out / "episode.part.npz"
+    np.savez_compressed(tmp, t=episode.t, state=episode.state, action=episode.action,
+                        executed_targets=episode.executed_targets, base_error=episode.base_error)
+    tmp.replace(out / "episode.npz")
+    if episode.images is not None:
+        fps = 1.0 / traj.dt
+        episode.report["ego_video"] = str(write_mp4(list(episode.images), out / "ego.mp4", fps))
+        episode.report["chase_video"] = str(write_mp4(list(episode.chase), out / "chase.mp4", fps))
+        episode.report["chase_gif"] = str(write_gif(list(episode.chase[::2]), out / "chase.gif", fps / 2))
+    (out / "report.json").write_text(json.dumps(episode.report, indent=1))
+    print(json.dumps(episode.report))
+    return 0 if episode.report["accepted"] else 1
 
 
 def _cmd_preview(args) -> int:
@@ -124,6 +166,17 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_argument("--seed", type=int, default=0)
     solve.add_argument("--out", required=True, metavar="PATH.npz")
     solve.set_defaults(func=_cmd_solve)
+    execute = sub.add_parser("execute", help="execute a trajectory in MuJoCo physics and record it",
+                             description="Exit status 0 accepted, 1 fell or off the plan, 2 bad input.")
+    execute.add_argument("trajectory", metavar="TRAJ.npz")
+    execute.add_argument("--scene", metavar="SPEC.json", help="scene spec (default: one that fits the motion)")
+    execute.add_argument("--render", action="store_true", help="record ego and third-person videos")
+    execute.add_argument("--mode", default="expert", choices=["expert", "replay", "kinematic"])
+    execute.add_argument("--noise", type=float, default=0.0, help="std [rad] of noise on executed targets")
+    execute.add_argument("--seed", type=int, default=0, help="seed of the target noise")
+    execute.add_argument("--force", action="store_true", help="execute a trajectory its checks rejected")
+    execute.add_argument("--out", required=True, metavar="DIR")
+    execute.set_defaults(func=_cmd_execute)
     preview = sub.add_parser("preview", help="show a trajectory in meshcat (or export it as HTML)")
     preview.add_argument("trajectory", metavar="TRAJ.npz")
     preview.add_argument("--html", metavar="OUT.html", help="write a self-contained HTML animation and exit")

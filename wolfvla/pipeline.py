@@ -1,7 +1,8 @@
 """The main job: every pipeline stage that exists, run on one preset.
 
 Today: load RH5 in both engines, let it stand in MuJoCo physics (ego-camera video
-and figure), then solve one OCP per task family. Each later stage appends itself here.
+and figure), solve one OCP per task family, execute each in physics in a scene
+(Fig. 1 snapshots). Each later stage appends itself here.
 """
 
 from __future__ import annotations
@@ -70,12 +71,39 @@ def run_solve_stage(preset: Preset, figures_dir: Path, out_dir: Path) -> dict:
         traj = synthesize(make_skill(family, **params))
         path = traj.save(out_dir / "trajectories" / f"{family}.npz")
         results[family] = {k: traj.report[k] for k in ("accepted", "iterations", "solve_s", "motion_s")}
-        results[family]["path"] = _relative(path)
+        results[family]["path"] = str(path)
         if family == "walk_forward":
             import matplotlib.pyplot as plt
 
             fig = trajectory_overview(traj, robot, figures_dir / "ocp_walk_forward.png")
             plt.close(fig)
+    return results
+
+
+def run_execute_stage(trajectories: dict[str, Path], figures_dir: Path, out_dir: Path) -> dict:
+    """Every solved motion executed in MuJoCo physics by the feedback expert, in a scene
+    with its target and two distractors; ego and third-person frames; Fig. 1 snapshots."""
+    from wolfvla.reports.figures import snapshot_grid
+    from wolfvla.scene.tasks import scene_for_params
+    from wolfvla.sim.execute import ExecutionConfig, execute, scene_robot
+    from wolfvla.trajectory import Trajectory
+
+    results, rows = {}, []
+    for index, (family, path) in enumerate(tqdm(trajectories.items(), desc="executing in physics",
+                                                 unit="motion", leave=False)):
+        traj = Trajectory.load(path)
+        scene = scene_for_params(family, traj.params, seed=index, distractors=2)
+        robot, scene = scene_robot(traj, scene)
+        episode = execute(traj, robot, ExecutionConfig(render=True, chase=True))
+        scene.save(out_dir / "scenes" / f"{family}.json")
+        keys = ("accepted", "fell", "max_base_error_m", "final_target_error_m", "render_fps", "realtime_factor")
+        results[family] = {k: episode.report[k] for k in keys}
+        picks = [0, len(episode.images) // 2, len(episode.images) - 1]
+        rows.append({"label": f"{family}\n{scene.target.colour} {scene.target.type}",
+                     "ego": [episode.images[i] for i in picks], "chase": episode.chase[len(episode.chase) // 2],
+                     "ego_titles": ["ego, start", "ego, middle", "ego, end"]})
+    snapshot_grid(rows, figures_dir / "fig1_snapshots.png",
+                  "WOLF-VLA tasks executed in MuJoCo physics by the OC feedback expert")
     return results
 
 
@@ -91,4 +119,6 @@ def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
     report = {"preset": preset.name}
     report["stand"] = run_stand_stage(preset, figures_dir)
     report["solve"] = run_solve_stage(preset, figures_dir, out_dir)
+    solved = {f: Path(r["path"]) for f, r in report["solve"].items() if r["accepted"]}
+    report["execute"] = run_execute_stage(solved, figures_dir, out_dir)
     return report

@@ -200,7 +200,7 @@ def all_bodies(body: Body):
 # ----------------------------------------------------------------------------
 # primitive geometry
 # ----------------------------------------------------------------------------
-GREY, DARK, ORANGE = "robot_grey", "robot_dark", "robot_accent"
+GREY, DARK, ORANGE = "robot_grey", "robot_dark", "robot_accent"  # accent: teal, no target colour
 
 
 def sole_frame(body: Body) -> np.ndarray:
@@ -387,7 +387,7 @@ def model_xml(base: Body, keyframe_qpos: np.ndarray | None) -> str:
   <asset>
     <material name="{GREY}" rgba="0.72 0.74 0.78 1"/>
     <material name="{DARK}" rgba="0.22 0.24 0.28 1"/>
-    <material name="{ORANGE}" rgba="0.95 0.55 0.15 1"/>
+    <material name="{ORANGE}" rgba="0.25 0.55 0.58 1"/>
   </asset>
 
   <worldbody>

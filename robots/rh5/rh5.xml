@@ -35,7 +35,7 @@
   <asset>
     <material name="robot_grey" rgba="0.72 0.74 0.78 1"/>
     <material name="robot_dark" rgba="0.22 0.24 0.28 1"/>
-    <material name="robot_accent" rgba="0.95 0.55 0.15 1"/>
+    <material name="robot_accent" rgba="0.25 0.55 0.58 1"/>
   </asset>
 
   <worldbody>

@@ -1,15 +1,17 @@
 <!-- RH5 on a flat floor. Shadows are off (shadowsize 0): on the CPU renderer they
-     cost 5-10x in frame rate (FACTS.md). -->
+     cost 5-10x in frame rate (FACTS.md). Multisample anti-aliasing is off too
+     (offsamples 0): at 224 x 224 on Mesa llvmpipe it cut the ego camera from 116 to 43
+     frames/s (benchmarks/render_speed.py). -->
 <mujoco model="rh5 scene">
   <include file="rh5.xml"/>
 
   <statistic center="0 0 0.9" extent="2.0"/>
 
   <visual>
-    <quality shadowsize="0"/>
+    <quality shadowsize="0" offsamples="0"/>
     <headlight diffuse="0.6 0.6 0.6" ambient="0.35 0.35 0.35" specular="0 0 0"/>
     <rgba haze="0.15 0.25 0.35 1"/>
-    <global azimuth="140" elevation="-20" offwidth="1280" offheight="960"/>
+    <global azimuth="140" elevation="-20" offwidth="640" offheight="480"/>
     <map znear="0.01"/>
   </visual>
 

@@ -180,21 +180,25 @@ class SideWalk(Skill):
 
 @dataclass(frozen=True)
 class StairsUp(Skill):
-    """Walk ``distance`` metres to a staircase (its first riser) and climb its ``n_steps``."""
+    """Walk ``distance`` metres to a staircase (its first riser) and climb its ``n_steps``;
+    ``lateral``: the staircase's centre line is that far to the left (the first step up
+    takes the offset)."""
 
     rise: float = 0.10
     tread: float = 0.30
     n_steps: int = 3
     distance: float = 0.6
+    lateral: float = 0.0
     family = "stairs_up"
 
     def __post_init__(self):
         _check(0.3 <= self.distance <= 6.0, f"distance {self.distance} m to the stairs outside [0.3, 6.0]")
+        _check(abs(self.lateral) <= 0.15, f"lateral offset {self.lateral} m of the stairs outside [-0.15, 0.15]")
         self.staircase()  # validates rise, tread, n_steps
 
     def staircase(self) -> Staircase:
         return Staircase(start_x=self.distance, rise=self.rise, tread=self.tread, n_up=self.n_steps,
-                         n_down=0, landing=max(0.6, self.tread))
+                         n_down=0, landing=max(0.6, self.tread), center_y=self.lateral)
 
     def plan(self, gait: Gait = Gait()):
         stairs = self.staircase()
@@ -212,7 +216,7 @@ class StairsUpDown(StairsUp):
 
     def staircase(self) -> Staircase:
         return Staircase(start_x=self.distance, rise=self.rise, tread=self.tread, n_up=self.n_steps,
-                         n_down=self.n_steps, landing=self.tread)
+                         n_down=self.n_steps, landing=self.tread, center_y=self.lateral)
 
     def plan(self, gait: Gait = Gait()):
         stairs = self.staircase()

@@ -50,3 +50,35 @@ def standing_figure(log: StandingLog, ego_first: np.ndarray, ego_last: np.ndarra
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def snapshot_grid(rows: list[dict], path: Path, title: str = "") -> Path:
+    """The paper's Fig. 1 in spirit: one row per episode, ego frames and a third-person view.
+
+    ``rows``: dicts with ``label``, ``ego`` (list of images) and ``chase`` (one image).
+    """
+    n_ego = max(len(r["ego"]) for r in rows)
+    fig, axes = plt.subplots(len(rows), n_ego + 1, figsize=(2.2 * n_ego + 3.0, 2.25 * len(rows)), dpi=80,
+                             gridspec_kw={"width_ratios": [1] * n_ego + [1.35]}, squeeze=False)
+    for r, row in enumerate(rows):
+        for c in range(n_ego + 1):
+            ax = axes[r, c]
+            ax.axis("off")
+            if c < len(row["ego"]):
+                ax.imshow(row["ego"][c])
+                if r == 0:
+                    ax.set_title(row.get("ego_titles", [f"ego {c + 1}"] * n_ego)[c], fontsize=8)
+            elif c == n_ego:
+                ax.imshow(row["chase"])
+                if r == 0:
+                    ax.set_title("third person", fontsize=8)
+        axes[r, 0].text(-0.05, 0.5, row["label"], transform=axes[r, 0].transAxes, ha="right", va="center",
+                        fontsize=7, wrap=True)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path

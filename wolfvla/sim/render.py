@@ -58,3 +58,16 @@ class ChaseCamera:
 
     def close(self) -> None:
         self.renderer.close()
+
+
+def colour_fraction(image: np.ndarray, rgba) -> float:
+    """Share of the image's pixels whose hue and saturation match a (saturated) colour:
+    the ego camera sees the target when this is above zero."""
+    import matplotlib.colors as mcolors
+
+    hsv = mcolors.rgb_to_hsv(image.astype(float) / 255.0)
+    target = mcolors.rgb_to_hsv(np.asarray(rgba[:3], dtype=float))
+    dh = np.abs(hsv[..., 0] - target[0])
+    dh = np.minimum(dh, 1.0 - dh)
+    mask = (dh < 0.035) & (hsv[..., 1] > 0.45) & (hsv[..., 2] > 0.2)
+    return float(mask.mean())
