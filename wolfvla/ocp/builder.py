@@ -95,9 +95,10 @@ def swing_reference(start: FootPose, end: FootPose, clearance: float, s: float) 
         z = start.z + dz * travel + clearance * np.sin(np.pi * s)
     else:  # a stair: rise to above the higher level, travel, lower onto the new level
         top = max(start.z, end.z) + clearance
-        lift = _smooth(s / 0.45) if dz > 0 else _smooth(s / 0.25)
-        lower = _smooth((s - 0.75) / 0.25) if dz > 0 else _smooth((s - 0.55) / 0.45)
-        travel = _smooth((s - 0.15) / 0.7)
+        if dz > 0:  # up: at full height before the toe reaches the riser
+            lift, travel, lower = _smooth(s / 0.4), _smooth((s - 0.3) / 0.55), _smooth((s - 0.8) / 0.2)
+        else:  # down: clear of the edge before going down
+            lift, travel, lower = _smooth(s / 0.25), _smooth((s - 0.15) / 0.6), _smooth((s - 0.55) / 0.45)
         z = start.z + (top - start.z) * lift - (top - end.z) * lower
     x = start.x + (end.x - start.x) * travel
     y = start.y + (end.y - start.y) * travel
@@ -238,6 +239,9 @@ class ProblemBuilder:
         def mid_shift(fs):
             return (fs["left"].position + fs["right"].position)[:2] / 2 - start_mid
 
+        data = self.model.createData()
+        previous_com = pin.centerOfMass(self.model, data, x0[: self.model.nq]).copy()
+
         def add(model, knot, shift):
             models.append(model)
             knots.append(knot)
@@ -252,11 +256,16 @@ class ProblemBuilder:
                     height = phase.com_height
                 com = self.com_target(feet, None if isinstance(phase, Hold) else toward, height)
                 heading = self.heading_of(feet)
+                moving = isinstance(phase, CoMMove)
                 for k in range(phase.knots):
-                    # a CoM move must arrive: its last knots hold the CoM target firmly
-                    arrive = isinstance(phase, CoMMove) and k >= phase.knots - 3
-                    add(self.running_model(feet, FEET, com, heading, com_move=arrive),
+                    # a CoM move (a squat) tracks a smooth path to its phase-end target,
+                    # firmly: reaching the height is the task
+                    target = com
+                    if moving:
+                        target = previous_com + (com - previous_com) * _smooth((k + 1) / phase.knots)
+                    add(self.running_model(feet, FEET, target, heading, com_move=moving),
                         Knot("running", FEET, com, heading, dict(feet), phase=index), mid_shift(feet))
+                previous_com = com
             elif isinstance(phase, Step):
                 start, end = feet[phase.swing], phase.target
                 after = {**feet, phase.swing: end}
@@ -274,6 +283,7 @@ class ProblemBuilder:
                 heading = self.heading_of(feet)
                 add(self.impulse_model(feet, phase.swing, heading),
                     Knot("impulse", FEET, com, heading, dict(feet), phase.swing, None, index), mid_shift(feet))
+                previous_com = com
             else:
                 raise TypeError(f"unknown phase {phase!r}")
         com = self.com_target(feet, None, height)

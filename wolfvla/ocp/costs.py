@@ -1,7 +1,8 @@
 """Named cost terms of the OCP and their weights.
 
-The paper's terms: ``com`` (Phi1, CoM to the phase-end target; weighted ``com_move``
-on the last knots of a CoM move, where reaching the height is the task), ``foot`` (Phi2, swing
+The paper's terms: ``com`` (Phi1, CoM to the phase-end target; in a CoM move such as
+a squat, along a smooth path to it, weighted ``com_move``: reaching the height is the
+task), ``foot`` (Phi2, swing
 foot to its step target), ``torque`` (Phi5), ``posture`` (Phi6, joints to the standing
 posture). The rest make the solution physically valid: ``wrench_cone`` (friction and
 centre-of-pressure cone of each support foot), ``contact_moment`` (CoP toward the sole
@@ -22,7 +23,7 @@ from wolfvla.robot import rh5_constants as rh5
 
 WEIGHTS: dict[str, float] = {
     "com": 1e3,
-    "com_move": 1e5,  # the com term on the last knots of a CoM move (a squat must arrive)
+    "com_move": 1e4,  # the com term of a CoM move, along its smooth path to the target
     "foot": 1e4,
     "torque": 1e-3,
     "posture": 1e1,

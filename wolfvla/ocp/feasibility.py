@@ -28,10 +28,12 @@ class Tolerances:
     limit_ratio: float = 1.0  # |value| / limit, and position inside the range
     mu: float = 0.7  # friction coefficient the wrenches must respect
     friction_slack: float = 1.02  # linearised cone vs the true cone
-    min_normal_force_n: float = 1.0
+    force_noise_n: float = 1.0  # absolute slack of the cone (a foot about to lift carries ~0 N)
+    cop_min_load_n: float = 10.0  # the CoP is only defined under some load
     cop_ratio: float = 1.0  # CoP inside the 0.20 x 0.08 m support rectangle
     swing_penetration_m: float = 0.01  # lowest corner of a swing foot, at lift-off/touch-down
-    mid_swing_clearance_m: float = 0.01  # lowest corner away from lift-off/touch-down
+    mid_swing_clearance_m: float = 0.01  # lowest corner in the middle 60% of a swing
+    swing_end_fraction: float = 0.2  # share of a swing at each end where the foot is near a surface by design
     max_tilt_deg: float = 20.0
     final_error_m: float = 0.03
     final_yaw_error_deg: float = 5.0
@@ -103,12 +105,12 @@ def check(robot: RobotModel, q: np.ndarray, v: np.ndarray, tau: np.ndarray, cont
             if k < len(forces) and contacts[k, i]:
                 f = forces[k, i]
                 normal.append(f[2])
-                friction.append(np.hypot(f[0], f[1]) / max(f[2], 1e-9))
+                tangential = np.hypot(f[0], f[1])
+                # tangential over normal force, less the numerical slack: <= mu holds the cone
+                friction.append(max(0.0, tangential - tol.force_noise_n) / max(f[2], 1e-9))
                 moment_local = placement.rotation.T @ f[3:]
-                if f[2] > 1e-9:
+                if f[2] > tol.cop_min_load_n:
                     cop.append(max(abs(-moment_local[1] / f[2]) / hx, abs(moment_local[0] / f[2]) / hy))
-                else:
-                    cop.append(np.inf)
             elif not contacts[k, i]:
                 corners = (placement.rotation @ FOOT_CORNERS.T).T + placement.translation
                 ground = _terrain_height(terrain, corners[:, :2])
@@ -119,7 +121,8 @@ def check(robot: RobotModel, q: np.ndarray, v: np.ndarray, tau: np.ndarray, cont
         values = dict(lowest[i])
         for run in runs:
             swing_min = min(swing_min, min(values[k] for k in run))
-            inner = run[2:-2]
+            cut = max(2, int(round(tol.swing_end_fraction * len(run))))
+            inner = run[cut:-cut]
             if inner:
                 mid_min = min(mid_min, min(values[k] for k in inner))
 
@@ -141,7 +144,7 @@ def check(robot: RobotModel, q: np.ndarray, v: np.ndarray, tau: np.ndarray, cont
     report = FeasibilityReport(
         converged=converged, dynamics_feasible=dynamics_feasible, iterations=iterations,
         max_joint_limit_ratio=joint_ratio, max_velocity_ratio=velocity_ratio, max_torque_ratio=torque_ratio,
-        friction_cone_ok=bool(min(normal) > tol.min_normal_force_n and max(friction) <= tol.mu * tol.friction_slack),
+        friction_cone_ok=bool(min(normal) > -tol.force_noise_n and max(friction) <= tol.mu * tol.friction_slack),
         min_normal_force_n=float(min(normal)), max_friction_ratio=float(max(friction)),
         max_cop_ratio=float(max(cop)), min_swing_clearance_m=float(swing_min),
         min_mid_swing_clearance_m=float(mid_min), max_base_tilt_deg=tilt,

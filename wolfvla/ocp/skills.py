@@ -28,7 +28,7 @@ class Gait:
     double_support_knots: int = 6
     start_knots: int = 10
     hold_knots: int = 15
-    stair_step_knots: int = 30
+    stair_step_knots: int = 36
     clearance: float = 0.06
     stair_clearance: float = 0.05
     feet_width: float = 0.2209  # standing distance between the soles (the keyframe's)
@@ -261,7 +261,7 @@ class Squat(Skill):
     def plan(self, gait: Gait = Gait()):
         phases: list[Phase] = _start(gait) + [
             CoMMove(self.down_knots, com_height=self.height),
-            DoubleSupport(self.bottom_knots),
+            CoMMove(self.bottom_knots, com_height=self.height),  # hold the bottom
             CoMMove(self.down_knots, com_height=gait.standing_com_height),
         ]
         return _stop(phases, gait), FlatGround()

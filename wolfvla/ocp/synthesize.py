@@ -29,7 +29,7 @@ def synthesize(skill: Skill, builder: ProblemBuilder | None = None, seed: int = 
     phases, terrain = skill.plan(gait)
     x0 = builder.x_standing.copy()
     plan = builder.build(x0, phases)
-    guess = _as_solver_guess(warm_start, plan) if warm_start is not None else None
+    guess = _as_solver_guess(warm_start, plan, phases) if warm_start is not None else None
     solution = solve_plan(builder, x0, plan, solver, warm_start=guess)
     traj = to_trajectory(builder, solution, skill, seed, terrain)
     report = check(builder.robot, traj.q, traj.v, traj.tau, traj.contacts, traj.forces, plan.final_feet,
@@ -100,11 +100,28 @@ def _com_checkpoints(phases, plan) -> list[tuple[int, float]]:
     return out
 
 
-def _as_solver_guess(neighbour: Trajectory, plan) -> tuple[list, list] | None:
+def footstep_signature(phases) -> list[tuple]:
+    return [(p.swing, p.knots) for p in phases if isinstance(p, Step)]
+
+
+def compatible(neighbour: Trajectory, phases, tolerance_m: float = 0.25, tolerance_rad: float = 0.3) -> bool:
+    """A neighbour can warm-start a plan when its steps are the same (swing feet and
+    knots) and land within ``tolerance`` of the plan's footsteps."""
+    steps = [p for p in phases if isinstance(p, Step)]
+    if [(s["swing"], s["knots"]) for s in neighbour.footsteps] != footstep_signature(phases):
+        return False
+    for old, new in zip(neighbour.footsteps, steps):
+        if (np.hypot(old["x"] - new.target.x, old["y"] - new.target.y) > tolerance_m
+                or abs(old["z"] - new.target.z) > 0.05 or abs(old["yaw"] - new.target.yaw) > tolerance_rad):
+            return False
+    return True
+
+
+def _as_solver_guess(neighbour: Trajectory, plan, phases) -> tuple[list, list] | None:
     """The neighbour's states and torques on the plan's knots, touchdowns re-inserted;
-    None when the knot structure differs."""
+    None when the neighbour is not close enough (see ``compatible``)."""
     kinds = [k.kind for k in plan.knots]
-    if sum(1 for k in kinds if k == "running") != neighbour.knots:
+    if sum(1 for k in kinds if k == "running") != neighbour.knots or not compatible(neighbour, phases):
         return None
     xs, us, row = [], [], 0
     for kind in kinds:

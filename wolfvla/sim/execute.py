@@ -80,6 +80,13 @@ class Episode:
         return len(self.t)
 
 
+def recovered(report: dict, max_base_error_m: float = 0.15, final_error_m: float = 0.10) -> bool:
+    """A perturbed rollout counts when the expert stayed up and brought the robot back
+    near the plan (its labels are then those of an expert that recovered)."""
+    return (not report["fell"] and report["max_base_error_m"] <= max_base_error_m
+            and report["final_target_error_m"] <= final_error_m)
+
+
 def _ground_height(terrain, x: float, y: float) -> float:
     return float(terrain.height(np.array([x]), np.array([y]))[0])
 
