@@ -42,3 +42,32 @@ def default_trajectories():
     from wolfvla.ocp import SKILLS, make_skill, synthesize
 
     return {family: synthesize(make_skill(family)) for family in SKILLS}
+
+
+@pytest.fixture(scope="session")
+def references(tmp_path_factory):
+    """A reference cache shared by the benchmark tests and the main job."""
+    from wolfvla.benchmark.references import ReferenceCache
+
+    return ReferenceCache(tmp_path_factory.mktemp("references"))
+
+
+@pytest.fixture(scope="session")
+def main_job(tmp_path_factory, references):
+    """The README's main job on the tiny preset, run once per session (the dataset and
+    benchmark tests read its outputs): (report, figures folder, output folder)."""
+    from wolfvla.config import get_preset
+    from wolfvla.pipeline import run_main_job
+
+    figures = tmp_path_factory.mktemp("figures")
+    out = tmp_path_factory.mktemp("run")
+    report = run_main_job(get_preset("tiny"), figures_dir=figures, out_dir=out, workers=2,
+                          references_dir=references.root)
+    return report, figures, out
+
+
+@pytest.fixture(scope="session")
+def tiny_dataset(main_job):
+    """The tiny preset's dataset (from the main job) and its generation summary."""
+    report, _, out = main_job
+    return out / "dataset", report["dataset"]

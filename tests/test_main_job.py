@@ -1,19 +1,10 @@
-"""The README's main job runs end to end on the tiny preset."""
+"""The README's main job runs end to end on the tiny preset (the session's ``main_job``)."""
 
 from __future__ import annotations
 
 import av
-import pytest
 
 from wolfvla.config import get_preset
-from wolfvla.pipeline import run_main_job
-
-
-@pytest.fixture(scope="module")
-def main_job(tmp_path_factory):
-    figures = tmp_path_factory.mktemp("figures")
-    out = tmp_path_factory.mktemp("run")
-    return run_main_job(get_preset("tiny"), figures_dir=figures, out_dir=out), figures, out
 
 
 def test_standing_stage(main_job):
@@ -32,10 +23,19 @@ def test_video_has_every_frame(main_job):
     assert (frames[0].height, frames[0].width) == (224, 224)
 
 
-def test_solve_stage_accepts_every_family(main_job):
+def test_ocp_dataset_and_figures(main_job):
     report, figures, out = main_job
-    assert set(report["solve"]) == set(get_preset("tiny").solve.families)
-    for family, result in report["solve"].items():
-        assert result["accepted"], family
-        assert (out / "trajectories" / f"{family}.npz").exists()
-    assert (figures / "ocp_walk_forward.png").exists()
+    assert report["ocp"]["accepted"]
+    assert report["dataset"]["valid"], report["dataset"]["problems"]
+    assert report["dataset"]["episodes"] >= 2 * len(get_preset("tiny").dataset.families)
+    assert "**Total**" in report["dataset"]["statistics"]
+    assert (figures / "ocp_walk_forward.png").exists() and (figures / "fig1_snapshots.png").exists()
+
+
+def test_benchmark_stage(main_job):
+    report, _, out = main_job
+    bench = report["benchmark"]
+    assert set(bench) == {"expert", "zero", "clone", "clone_nominal_only"}
+    assert bench["expert"]["success"] >= 98.0 and bench["zero"]["success"] <= 5.0
+    for name in bench:
+        assert (out / "eval" / name / "table1.md").exists()

@@ -13,5 +13,6 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
 for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_threads, "1")
+os.environ.setdefault("SVT_LOG", "1")  # the AV1 encoder of LeRobot's videos: errors only
 
 __version__ = "0.1.0"

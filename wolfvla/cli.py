@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from wolfvla.config import PRESETS
 
@@ -17,10 +18,11 @@ def _cmd_run(args) -> int:
     from wolfvla.config import get_preset
     from wolfvla.pipeline import run_main_job
 
-    report = run_main_job(get_preset(args.preset))
+    report = run_main_job(get_preset(args.preset), workers=args.workers)
+    print(report["dataset"].pop("statistics"), file=sys.stderr)
     print(json.dumps(report, indent=2))
-    ok = (not report["stand"]["fell"] and all(r["accepted"] for r in report["solve"].values())
-          and all(r["accepted"] for r in report["execute"].values()))
+    ok = (not report["stand"]["fell"] and report["ocp"]["accepted"] and report["dataset"]["valid"]
+          and report["benchmark"]["expert"]["success"] >= 98.0)
     return 0 if ok else 1
 
 
@@ -63,6 +65,77 @@ def _cmd_execute(args) -> int:
     (out / "report.json").write_text(json.dumps(episode.report, indent=1))
     print(json.dumps(episode.report))
     return 0 if episode.report["accepted"] else 1
+
+
+def _cmd_generate(args) -> int:
+    from pathlib import Path
+
+    from wolfvla.config import get_preset
+    from wolfvla.dataset.writer import STATISTICS
+    from wolfvla.generate import OutputExists, check_output, generate, with_overrides
+
+    try:
+        config = with_overrides(get_preset(args.preset).dataset, args.families, args.episodes, args.seed)
+        if args.workers < 1:
+            raise ValueError("--workers must be at least 1")
+        check_output(Path(args.out), config, args.resume)  # every check before any work
+    except (OutputExists, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+    summary = generate(config, Path(args.out), workers=args.workers, backend=args.backend,
+                       address=args.address, resume=args.resume, keep_staging=args.keep_staging)
+    print((Path(args.out) / STATISTICS).read_text(), file=sys.stderr)
+    print(json.dumps(summary))
+    return 0 if summary["episodes"] > 0 else 1
+
+
+def _cmd_validate(args) -> int:
+    from wolfvla.dataset.validate import validate
+
+    problems = validate(args.dataset, decode_videos=not args.no_videos)
+    print(json.dumps({"dataset": args.dataset, "valid": not problems, "problems": problems}, indent=1))
+    return 0 if not problems else 1
+
+
+def _cmd_calibrate_noise(args) -> int:
+    from wolfvla.dataset.calibrate import calibrate_family, noise_table
+    from wolfvla.ocp.skills import SKILLS
+
+    unknown = [f for f in args.families if f not in SKILLS]
+    if unknown:
+        raise UsageError(f"unknown task families {unknown}")
+    results = [calibrate_family(f, plans=args.plans, rollouts=args.rollouts) for f in args.families or SKILLS]
+    print(noise_table(results), file=sys.stderr)
+    print(json.dumps({r.family: r.to_dict() for r in results}))
+    return 0
+
+
+def _cmd_evaluate(args) -> int:
+    from wolfvla.benchmark.policies import make_policy
+    from wolfvla.benchmark.protocol import evaluate, get_benchmark
+
+    try:
+        config = get_benchmark(args.preset, episodes=args.episodes,
+                               families=tuple(args.families) if args.families else None,
+                               instruction=args.instruction)
+        if args.policy == "clone" and not (args.dataset or args.checkpoint):
+            raise ValueError("--policy clone needs --dataset DIR (or --checkpoint PATH)")
+        if args.dataset and not (Path(args.dataset) / "meta" / "info.json").exists():
+            raise ValueError(f"{args.dataset} is not a dataset (no meta/info.json)")
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    kwargs = {}
+    if args.policy == "clone" and args.dataset:
+        from wolfvla.policy.clone.configuration_clone import CloneConfig
+
+        kwargs = {"config": CloneConfig(nominal_only=args.nominal_only),
+                  "out": Path(args.out) / "clone.pt", "progress": True}
+    policy = make_policy(args.policy, dataset=args.dataset, checkpoint=args.checkpoint, **kwargs)
+    from wolfvla.benchmark.references import DEFAULT_DIR
+
+    summary = evaluate(policy, config, args.out, references_dir=args.references or DEFAULT_DIR)
+    print((Path(args.out) / "table1.md").read_text(), file=sys.stderr)
+    print(json.dumps(summary))
+    return 0
 
 
 def _cmd_preview(args) -> int:
@@ -152,6 +225,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     run = sub.add_parser("run", help="run the main job (every pipeline stage) on a preset")
     run.add_argument("--preset", default="tiny", choices=sorted(PRESETS))
+    run.add_argument("--workers", type=int, help="worker processes for the dataset (default: up to 2)")
     run.set_defaults(func=_cmd_run)
     robot = sub.add_parser("robot", help="print the robot model's summary")
     robot.set_defaults(func=_cmd_robot)
@@ -177,6 +251,44 @@ def build_parser() -> argparse.ArgumentParser:
     execute.add_argument("--force", action="store_true", help="execute a trajectory its checks rejected")
     execute.add_argument("--out", required=True, metavar="DIR")
     execute.set_defaults(func=_cmd_execute)
+    generate = sub.add_parser("generate", help="generate a WOLF-VLA dataset (LeRobot v3.0)",
+                              description="Sample tasks from the training split, solve, execute and render, "
+                                          "instruct, write. Exit 2 on bad input, nothing written.")
+    generate.add_argument("--preset", default="tiny", choices=sorted(PRESETS))
+    generate.add_argument("--families", nargs="+", metavar="FAMILY")
+    generate.add_argument("--episodes", type=int, help="total episodes wanted (sets plans per family)")
+    generate.add_argument("--seed", type=int)
+    generate.add_argument("--workers", type=int, default=1)
+    generate.add_argument("--backend", default="process", choices=["process", "ray"])
+    generate.add_argument("--address", help="Ray cluster address (with --backend ray)")
+    generate.add_argument("--resume", action="store_true", help="continue a killed run")
+    generate.add_argument("--keep-staging", action="store_true", help="keep the staged episodes after writing")
+    generate.add_argument("--out", required=True, metavar="DIR")
+    generate.set_defaults(func=_cmd_generate)
+    validate = sub.add_parser("validate", help="check a dataset (exit 1 with the problems when invalid)")
+    validate.add_argument("dataset", metavar="DIR")
+    validate.add_argument("--no-videos", action="store_true", help="skip decoding the videos")
+    validate.set_defaults(func=_cmd_validate)
+    calibrate = sub.add_parser("calibrate-noise", help="calibrate the DART noise level of each family")
+    calibrate.add_argument("--families", nargs="*", default=[])
+    calibrate.add_argument("--plans", type=int, default=3)
+    calibrate.add_argument("--rollouts", type=int, default=10)
+    calibrate.set_defaults(func=_cmd_calibrate_noise)
+    evaluate = sub.add_parser("evaluate", help="run the benchmark protocol for a policy",
+                              description="Tasks x S/M/L x {no distractors, distractors} x N rollouts on the "
+                                          "evaluation split; writes episodes.jsonl, aggregate.csv, tables.")
+    evaluate.add_argument("--policy", required=True, choices=["expert", "replay", "zero", "random", "clone"])
+    evaluate.add_argument("--dataset", help="dataset to clone from (--policy clone)")
+    evaluate.add_argument("--checkpoint", help="a saved clone policy (clone.pt)")
+    evaluate.add_argument("--nominal-only", action="store_true", help="clone from the nominal rollouts only")
+    evaluate.add_argument("--preset", default="tiny", choices=["tiny", "paper"])
+    evaluate.add_argument("--episodes", type=int, help="rollouts per task and setting (paper: 20)")
+    evaluate.add_argument("--families", nargs="+", metavar="FAMILY")
+    evaluate.add_argument("--instruction", choices=["tagged", "paraphrased", "stripped"])
+    evaluate.add_argument("--references", default=None, help="cache of the OC references "
+                                                              "(default data/benchmark/references)")
+    evaluate.add_argument("--out", required=True, metavar="DIR")
+    evaluate.set_defaults(func=_cmd_evaluate)
     preview = sub.add_parser("preview", help="show a trajectory in meshcat (or export it as HTML)")
     preview.add_argument("trajectory", metavar="TRAJ.npz")
     preview.add_argument("--html", metavar="OUT.html", help="write a self-contained HTML animation and exit")

@@ -10,6 +10,9 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field, replace
 
+from wolfvla.generate import DatasetConfig
+from wolfvla.policy.clone.configuration_clone import CloneConfig
+
 
 @dataclass(frozen=True)
 class StandConfig:
@@ -47,12 +50,24 @@ class Preset:
     name: str
     stand: StandConfig = field(default_factory=StandConfig)
     solve: SolveConfig = field(default_factory=SolveConfig)
+    dataset: DatasetConfig = field(default_factory=DatasetConfig)
+    benchmark: str = "tiny"  # wolfvla.benchmark.protocol.BENCHMARK_PRESETS
+    clone: CloneConfig = field(default_factory=CloneConfig)
 
 
 PRESETS: dict[str, Preset] = {
-    "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0), solve=SolveConfig(small=True)),
-    "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0), solve=SolveConfig(small=False)),
-    "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0), solve=SolveConfig(small=False)),
+    # minutes on 2 cores: one plan per family (a nominal and two perturbed rollouts), short horizons
+    "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0), solve=SolveConfig(small=True),
+                   dataset=DatasetConfig(plans_per_family=1, perturbed_per_plan=2, horizon="S",
+                                         repo_id="wolfvla/tiny")),
+    # hours on a CPU: 20 plans per family, two perturbed rollouts each (420 episodes)
+    "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0), solve=SolveConfig(small=False),
+                    dataset=DatasetConfig(plans_per_family=20, perturbed_per_plan=2, chunk_size=5,
+                                          repo_id="wolfvla/small")),
+    # paper scale, for a cluster (--backend ray): about 15,400 episodes
+    "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0), solve=SolveConfig(small=False),
+                    dataset=DatasetConfig(plans_per_family=1100, perturbed_per_plan=1, chunk_size=10,
+                                          repo_id="wolfvla/paper"), benchmark="paper"),
 }
 
 

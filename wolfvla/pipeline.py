@@ -1,12 +1,16 @@
 """The main job: every pipeline stage that exists, run on one preset.
 
-Today: load RH5 in both engines, let it stand in MuJoCo physics (ego-camera video
-and figure), solve one OCP per task family, execute each in physics in a scene
-(Fig. 1 snapshots). Each later stage appends itself here.
+Today: load RH5 in both engines and let it stand in MuJoCo physics (ego video,
+figure); solve and plot one motion; generate the preset's dataset (every family solved,
+executed in physics with nominal and perturbed rollouts, rendered, instructed, written
+as LeRobot v3.0), validate it, print its statistics; draw Fig. 1 from the dataset;
+run the benchmark for the expert, the zero policy and the clone baseline (cloned
+with and without the perturbed rollouts). Each later stage appends itself here.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
@@ -58,53 +62,39 @@ def run_stand_stage(preset: Preset, figures_dir: Path) -> dict:
     }
 
 
-def run_solve_stage(preset: Preset, figures_dir: Path, out_dir: Path) -> dict:
-    """One OCP solve per family; trajectories saved, an overview figure of the walk."""
+def run_ocp_figure_stage(figures_dir: Path) -> dict:
+    """One quick motion solved and plotted: the OCP at a glance."""
+    import matplotlib.pyplot as plt
+
     from wolfvla.ocp import make_skill, synthesize
     from wolfvla.ocp.skills import SMALL_PARAMS
     from wolfvla.reports.trajectory_plots import trajectory_overview
 
-    robot = RobotModel.load()
-    results = {}
-    for family in tqdm(preset.solve.families, desc="solving OCPs", unit="motion", leave=False):
-        params = SMALL_PARAMS[family] if preset.solve.small else {}
-        traj = synthesize(make_skill(family, **params))
-        path = traj.save(out_dir / "trajectories" / f"{family}.npz")
-        results[family] = {k: traj.report[k] for k in ("accepted", "iterations", "solve_s", "motion_s")}
-        results[family]["path"] = str(path)
-        if family == "walk_forward":
-            import matplotlib.pyplot as plt
-
-            fig = trajectory_overview(traj, robot, figures_dir / "ocp_walk_forward.png")
-            plt.close(fig)
-    return results
+    traj = synthesize(make_skill("walk_forward", **SMALL_PARAMS["walk_forward"]))
+    plt.close(trajectory_overview(traj, RobotModel.load(), figures_dir / "ocp_walk_forward.png"))
+    return {k: traj.report[k] for k in ("accepted", "iterations", "solve_s", "motion_s")}
 
 
-def run_execute_stage(trajectories: dict[str, Path], figures_dir: Path, out_dir: Path) -> dict:
-    """Every solved motion executed in MuJoCo physics by the feedback expert, in a scene
-    with its target and two distractors; ego and third-person frames; Fig. 1 snapshots."""
-    from wolfvla.reports.figures import snapshot_grid
-    from wolfvla.scene.tasks import scene_for_params
-    from wolfvla.sim.execute import ExecutionConfig, execute, scene_robot
-    from wolfvla.trajectory import Trajectory
+def run_dataset_stage(preset: Preset, out_dir: Path, workers: int) -> dict:
+    """Generate the preset's dataset (solve, execute, render, instruct, write), validate
+    it and print its statistics table. The main job's dataset is regenerated each run."""
+    import shutil
 
-    results, rows = {}, []
-    for index, (family, path) in enumerate(tqdm(trajectories.items(), desc="executing in physics",
-                                                 unit="motion", leave=False)):
-        traj = Trajectory.load(path)
-        scene = scene_for_params(family, traj.params, seed=index, distractors=2)
-        robot, scene = scene_robot(traj, scene)
-        episode = execute(traj, robot, ExecutionConfig(render=True, chase=True))
-        scene.save(out_dir / "scenes" / f"{family}.json")
-        keys = ("accepted", "fell", "max_base_error_m", "final_target_error_m", "render_fps", "realtime_factor")
-        results[family] = {k: episode.report[k] for k in keys}
-        picks = [0, len(episode.images) // 2, len(episode.images) - 1]
-        rows.append({"label": f"{family}\n{scene.target.colour} {scene.target.type}",
-                     "ego": [episode.images[i] for i in picks], "chase": episode.chase[len(episode.chase) // 2],
-                     "ego_titles": ["ego, start", "ego, middle", "ego, end"]})
-    snapshot_grid(rows, figures_dir / "fig1_snapshots.png",
-                  "WOLF-VLA tasks executed in MuJoCo physics by the OC feedback expert")
-    return results
+    from wolfvla.dataset.validate import validate
+    from wolfvla.dataset.writer import STATISTICS
+    from wolfvla.generate import generate, staging_for
+
+    root = out_dir / "dataset"
+    for path in (root, staging_for(root)):
+        if path.exists():
+            shutil.rmtree(path)
+    summary = generate(preset.dataset, root, workers=workers)
+    problems = validate(root)
+    summary["valid"] = not problems
+    summary["problems"] = problems
+    summary["path"] = _relative(root)
+    summary["statistics"] = (root / STATISTICS).read_text()
+    return summary
 
 
 def _relative(path: Path) -> str:
@@ -112,13 +102,43 @@ def _relative(path: Path) -> str:
     return str(path.relative_to(REPO_ROOT) if path.is_relative_to(REPO_ROOT) else path)
 
 
+def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: Path | None) -> dict:
+    """The benchmark protocol for the reference policies and the clone baseline, the
+    latter cloned from the dataset with and without its perturbed rollouts."""
+    from dataclasses import replace
+
+    from wolfvla.benchmark.policies import ExpertPolicy, ZeroPolicy
+    from wolfvla.benchmark.protocol import evaluate, get_benchmark
+    from wolfvla.benchmark.references import DEFAULT_DIR
+    from wolfvla.policy.clone.modeling_clone import train_clone
+
+    config = get_benchmark(preset.benchmark)
+    references = references_dir or DEFAULT_DIR
+    results = {}
+    for policy in (ExpertPolicy(), ZeroPolicy()):
+        results[policy.name] = evaluate(policy, config, out_dir / "eval" / policy.name, references, progress=True)
+    for name, nominal_only in (("clone", False), ("clone_nominal_only", True)):
+        policy = train_clone(dataset, replace(preset.clone, nominal_only=nominal_only),
+                             out=out_dir / "eval" / name / "clone.pt", progress=True)
+        policy.name = name
+        results[name] = {**evaluate(policy, config, out_dir / "eval" / name, references, progress=True),
+                         "train_frames": policy.meta["frames"], "final_loss": round(policy.meta["final_loss"], 5)}
+    return results
+
+
 def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
-                 out_dir: Path | None = None) -> dict:
+                 out_dir: Path | None = None, workers: int | None = None,
+                 references_dir: Path | None = None) -> dict:
+    from wolfvla.reports.dataset_figures import dataset_snapshots
+
     figures_dir = Path(figures_dir)
     out_dir = Path(out_dir) if out_dir is not None else REPO_ROOT / "data" / "runs" / preset.name
+    workers = workers or min(2, os.cpu_count() or 1)
     report = {"preset": preset.name}
     report["stand"] = run_stand_stage(preset, figures_dir)
-    report["solve"] = run_solve_stage(preset, figures_dir, out_dir)
-    solved = {f: Path(r["path"]) for f, r in report["solve"].items() if r["accepted"]}
-    report["execute"] = run_execute_stage(solved, figures_dir, out_dir)
+    report["ocp"] = run_ocp_figure_stage(figures_dir)
+    report["dataset"] = run_dataset_stage(preset, out_dir, workers)
+    figure = dataset_snapshots(out_dir / "dataset", figures_dir / "fig1_snapshots.png")
+    report["figures"] = [_relative(figure)]
+    report["benchmark"] = run_benchmark_stage(preset, out_dir / "dataset", out_dir, references_dir)
     return report

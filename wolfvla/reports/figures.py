@@ -44,6 +44,11 @@ def standing_figure(log: StandingLog, ego_first: np.ndarray, ego_last: np.ndarra
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     fig.suptitle("RH5 standing in MuJoCo physics (joint servos + static feed-forward)", fontsize=11)
+    return save_figure(fig, path)
+
+
+def save_figure(fig, path: Path) -> Path:
+    """Lay out, write (folders made as needed) and close a figure."""
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -76,9 +81,4 @@ def snapshot_grid(rows: list[dict], path: Path, title: str = "") -> Path:
                         fontsize=7, wrap=True)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)

@@ -91,13 +91,13 @@ def _main_quantity(family: str, params: dict) -> float:
 
 HORIZON_EDGES: dict[str, tuple[float, float]] = {
     # thirds of each family's range of its main quantity
-    "walk_forward": (1.6, 2.6),  # distance [m], range 0.6..3.6
+    "walk_forward": (1.3, 2.3),  # distance [m], range 0.3..3.3
     "side_walk": (0.7, 1.1),  # distance [m], range 0.3..1.5
     "stairs_up": (1.07, 1.73),  # distance to the stairs [m], range 0.4..2.4
     "stairs_up_down": (1.07, 1.73),
     "turn": (2.73, 2.94),  # |angle| [rad], range ~2.36..3.14
     "squat": (0.147, 0.197),  # depth [m], range 0.097..0.247
-    "walk_around": (2.0, 3.0),  # distance [m], range 0.7..3.7
+    "walk_around": (1.4, 2.4),  # distance [m], range 0.4..3.4
 }
 
 

@@ -1,0 +1,1 @@
+"""The WOLF-VLA benchmark: metrics, references, policies, protocol, results."""

@@ -1,0 +1,1 @@
+"""Policies learned from the dataset: the clone baseline (and, later, the VLA)."""

@@ -1,0 +1,127 @@
+"""The clone baseline: a small MLP behaviour-cloned from a dataset's state -> action
+pairs, given the goal parsed from the instruction's tags (no vision).
+
+It is the benchmark's probe of whether a dataset teaches feedback: cloned from nominal
+expert rollouts only, errors compound once the policy drives; cloned from the
+perturbation-augmented (DART) rollouts, it has seen the expert correct them
+(FACTS.md: 0/30 against 30/30 on walks). The normaliser travels with the checkpoint.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import torch
+from torch import nn
+
+from wolfvla.policy.clone.configuration_clone import CloneConfig
+from wolfvla.policy.clone.processor_clone import Goal, features
+
+
+class _MLP(nn.Module):
+    def __init__(self, inputs: int, outputs: int, width: int, depth: int):
+        super().__init__()
+        layers, size = [], inputs
+        for _ in range(depth):
+            layers += [nn.Linear(size, width), nn.ReLU()]
+            size = width
+        layers.append(nn.Linear(size, outputs))
+        self.net = nn.Sequential(*layers)
+
+    def forward(self, x):
+        return self.net(x)
+
+
+class ClonePolicy:
+    name, needs_images = "clone", False
+
+    def __init__(self, net: _MLP, stats: dict, config: CloneConfig, meta: dict):
+        self.net = net.eval()
+        self.stats = {k: np.asarray(v, dtype=np.float32) for k, v in stats.items()}
+        self.config = config
+        self.meta = meta
+        self.goal = None
+
+    def reset(self, observation, info, reference=None):
+        self.goal = Goal.from_instruction(observation["instruction"])
+
+    def act(self, observation):
+        x = (features(observation["state"], self.goal) - self.stats["x_mean"]) / self.stats["x_std"]
+        with torch.no_grad():
+            y = self.net(torch.from_numpy(x)).numpy()[0]
+        return y * self.stats["y_std"] + self.stats["y_mean"]
+
+    def save(self, path: Path | str) -> Path:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        torch.save({"state_dict": self.net.state_dict(), "stats": {k: v.tolist() for k, v in self.stats.items()},
+                    "config": asdict(self.config), "meta": self.meta}, path)
+        return path
+
+    @classmethod
+    def load(cls, path: Path | str) -> "ClonePolicy":
+        blob = torch.load(path, weights_only=False)
+        config = CloneConfig(**blob["config"])
+        stats = blob["stats"]
+        net = _MLP(len(stats["x_mean"]), len(stats["y_mean"]), config.width, config.depth)
+        net.load_state_dict(blob["state_dict"])
+        return cls(net, stats, config, blob["meta"])
+
+
+def load_pairs(dataset: Path | str, nominal_only: bool = False) -> tuple[np.ndarray, np.ndarray, pd.DataFrame]:
+    """(features, actions) of every frame of the dataset (of its nominal rollouts only)."""
+    from wolfvla.dataset import schema
+    from wolfvla.dataset.writer import read_episodes_table
+
+    root = Path(dataset)
+    table = read_episodes_table(root)
+    frames = pd.concat([pd.read_parquet(f) for f in sorted((root / "data").glob("chunk-*/file-*.parquet"))],
+                       ignore_index=True)
+    xs, ys = [], []
+    for _, row in table.iterrows():
+        if nominal_only and row["rollout"] != "nominal":
+            continue
+        part = frames[frames["episode_index"] == row["episode_index"]]
+        goal = Goal.from_instruction(row["instruction"])
+        xs.append(features(np.stack(part[schema.STATE_KEY].to_numpy()), goal))
+        ys.append(np.stack(part[schema.ACTION_KEY].to_numpy()).astype(np.float32))
+    if not xs:
+        raise ValueError(f"{root}: no episodes to clone from")
+    return np.concatenate(xs), np.concatenate(ys), table
+
+
+def train_clone(dataset: Path | str, config: CloneConfig = CloneConfig(), out: Path | str | None = None,
+                progress: bool = False) -> ClonePolicy:
+    """Regress the recorded actions on the features (MSE), on the CPU in about a minute."""
+    from tqdm import tqdm
+
+    x, y, table = load_pairs(dataset, config.nominal_only)
+    torch.manual_seed(config.seed)
+    rng = np.random.default_rng(config.seed)
+    stats = {"x_mean": x.mean(0), "x_std": x.std(0) + 1e-6, "y_mean": y.mean(0), "y_std": y.std(0) + 1e-6}
+    xn = torch.from_numpy((x - stats["x_mean"]) / stats["x_std"])
+    yn = torch.from_numpy((y - stats["y_mean"]) / stats["y_std"])
+    net = _MLP(x.shape[1], y.shape[1], config.width, config.depth)
+    optimiser = torch.optim.Adam(net.parameters(), lr=config.lr)
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, config.steps)
+    losses = []
+    for _ in tqdm(range(config.steps), desc="cloning", disable=not progress, leave=False):
+        batch = torch.from_numpy(rng.integers(0, len(xn), config.batch))
+        loss = ((net(xn[batch]) - yn[batch]) ** 2).mean()
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        schedule.step()
+        losses.append(loss.item())
+    meta = {"dataset": str(dataset), "frames": int(len(x)), "episodes": int(len(table) if not config.nominal_only
+                                                                          else (table["rollout"] == "nominal").sum()),
+            "final_loss": float(np.mean(losses[-100:]))}
+    policy = ClonePolicy(net, stats, config, meta)
+    if out is not None:
+        policy.save(out)
+    return policy
+
+

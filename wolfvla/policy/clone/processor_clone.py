@@ -1,0 +1,89 @@
+"""The clone's inputs: the goal parsed from the instruction and the state features.
+
+Features (all in the base frame): base height, roll and pitch, joint positions, all
+velocities, the goal's offset and the heading error to it, the stair or squat height,
+the task family (from the instruction's words). No vision.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from wolfvla.instructions.tags import find_tags, numbers
+from wolfvla.instructions.templates import read_spatial
+from wolfvla.ocp.skills import SKILLS
+from wolfvla.scene.tasks import STANDOFF
+
+FAMILIES = tuple(SKILLS)
+
+
+def family_from_instruction(text: str) -> str:
+    """The task family an instruction asks for, from its words (templates and paraphrases)."""
+    t = text.lower()
+    if any(w in t for w in ("squat", "crouch", "bend your knees")):
+        return "squat"
+    if any(w in t for w in ("side-step", "sideways", "laterally", "shuffle")):
+        return "side_walk"
+    if "stair" in t:
+        if any(w in t for w in ("double", "down", "descend", "cross", "other side", "far side")):
+            return "stairs_up_down"
+        return "stairs_up"
+    if any(w in t for w in ("turn", "rotate", "pivot", "spin")):
+        return "turn"
+    if "degrees" in t:
+        return "walk_around"
+    return "walk_forward"
+
+
+@dataclass(frozen=True)
+class Goal:
+    """Where the instruction sends the robot, in the frame of its start pose."""
+
+    family: str
+    x: float
+    y: float
+    heading: float
+    height: float
+
+    @classmethod
+    def from_instruction(cls, text: str) -> "Goal":
+        family = family_from_instruction(text)
+        tags = find_tags(text)
+        height = numbers(tags["HEIGHT"][0])[0] if "HEIGHT" in tags else 0.0
+        spatial = read_spatial(family, tags["DIST"][0]) if "DIST" in tags else {}
+        x = y = heading = 0.0
+        if family == "walk_forward":
+            x = spatial.get("distance", STANDOFF) - STANDOFF
+        elif family == "side_walk":
+            y = spatial.get("lateral", 0.0)
+        elif family in ("stairs_up", "stairs_up_down"):
+            x = spatial.get("distance", 0.0)
+        elif family == "turn":
+            heading = spatial.get("angle", math.pi)
+        elif family == "walk_around":
+            r = spatial.get("distance", STANDOFF) - STANDOFF
+            heading = spatial.get("angle", 0.0)
+            x, y = r * math.cos(heading), r * math.sin(heading)
+        return cls(family, x, y, heading, height)
+
+
+def features(state: np.ndarray, goal: Goal) -> np.ndarray:
+    """The clone's inputs for a batch of states (N x 63) and one goal."""
+    state = np.atleast_2d(state)
+    qx, qy, qz, qw = state[:, 3], state[:, 4], state[:, 5], state[:, 6]
+    roll = np.arctan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
+    pitch = np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1, 1))
+    yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+    dx, dy = goal.x - state[:, 0], goal.y - state[:, 1]
+    c, s = np.cos(yaw), np.sin(yaw)
+    local = np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)
+    error = goal.heading - yaw
+    family = np.zeros((len(state), len(FAMILIES)))
+    family[:, FAMILIES.index(goal.family)] = 1.0
+    return np.column_stack([
+        state[:, 2], roll, pitch, state[:, 7:32], state[:, 32:63], local, np.sin(error), np.cos(error),
+        np.full(len(state), goal.height), family,
+    ]).astype(np.float32)
