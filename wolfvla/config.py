@@ -31,25 +31,11 @@ class StandConfig:
 
 
 @dataclass(frozen=True)
-class SolveConfig:
-    """The OCP stage of the main job: one motion of each family.
-
-    small: solve the quick SMALL_PARAMS instance of each family (else its defaults).
-    """
-
-    families: tuple[str, ...] = (
-        "walk_forward", "side_walk", "stairs_up", "stairs_up_down", "turn", "squat", "walk_around",
-    )
-    small: bool = True
-
-
-@dataclass(frozen=True)
 class Preset:
     """Everything the main job needs, one field per pipeline stage."""
 
     name: str
     stand: StandConfig = field(default_factory=StandConfig)
-    solve: SolveConfig = field(default_factory=SolveConfig)
     dataset: DatasetConfig = field(default_factory=DatasetConfig)
     benchmark: str = "tiny"  # wolfvla.benchmark.protocol.BENCHMARK_PRESETS
     clone: CloneConfig = field(default_factory=CloneConfig)
@@ -57,15 +43,15 @@ class Preset:
 
 PRESETS: dict[str, Preset] = {
     # minutes on 2 cores: one plan per family (a nominal and two perturbed rollouts), short horizons
-    "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0), solve=SolveConfig(small=True),
+    "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0),
                    dataset=DatasetConfig(plans_per_family=1, perturbed_per_plan=2, horizon="S",
                                          repo_id="wolfvla/tiny")),
     # hours on a CPU: 20 plans per family, two perturbed rollouts each (420 episodes)
-    "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0), solve=SolveConfig(small=False),
+    "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=20, perturbed_per_plan=2, chunk_size=5,
                                           repo_id="wolfvla/small")),
     # paper scale, for a cluster (--backend ray): about 15,400 episodes
-    "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0), solve=SolveConfig(small=False),
+    "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=1100, perturbed_per_plan=1, chunk_size=10,
                                           repo_id="wolfvla/paper"), benchmark="paper"),
 }
