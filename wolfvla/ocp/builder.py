@@ -6,7 +6,7 @@ forward dynamics (6D foot contacts in LOCAL_WORLD_ALIGNED), every touchdown a 6D
 impulse model on both feet. The whole plan is one shooting problem: solving it step
 by step, each step from where the last ended, failed on RH5 (without look-ahead the
 first step ends with the CoM over the wrong foot and the second diverges), while the
-whole horizon converged in about 25 iterations from the kinematic guess (guess.py),
+whole horizon converges in 10-35 iterations from the kinematic guess (guess.py),
 which is itself built phase after phase.
 """
 

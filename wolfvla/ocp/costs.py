@@ -28,9 +28,13 @@ WEIGHTS: dict[str, float] = {
     "torque": 1e-3,
     "posture": 1e1,
     "velocity": 1e0,
-    "wrench_cone": 1e3,
+    # the two barriers are zero inside their bounds and only need to outweigh the task
+    # terms at a violation the checks would notice (residuals: newtons of cone margin,
+    # radians past a limit); stiffer (1e3, 1e5) gave the same optima in 2-4x the
+    # Box-FDDP iterations, the line search crawling whenever an iterate crossed a bound
+    "wrench_cone": 1e1,
     "contact_moment": 1e-1,
-    "joint_limits": 1e5,
+    "joint_limits": 1e3,
     "touchdown": 1e5,
     "final_velocity": 1e3,
 }
