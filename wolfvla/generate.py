@@ -312,6 +312,14 @@ def staging_for(out: Path) -> Path:
     return out.with_name(out.name + STAGING_SUFFIX)
 
 
+def run_identity(config: DatasetConfig) -> dict:
+    """What a resumed run must share with the run it continues: the configuration and
+    the OCP it solves with (``ocp_fingerprint``)."""
+    from wolfvla.ocp.synthesize import ocp_fingerprint
+
+    return {**json.loads(json.dumps(asdict(config), default=_plain)), "ocp_fingerprint": ocp_fingerprint()}
+
+
 def check_output(out: Path, config: DatasetConfig, resume: bool) -> None:
     """Raise ValueError when the run cannot start here; writes nothing."""
     out = Path(out)
@@ -322,13 +330,14 @@ def check_output(out: Path, config: DatasetConfig, resume: bool) -> None:
         if not staging.exists():
             raise OutputExists(f"{out} is a finished dataset (no {staging.name} to resume from)")
     config_file = staging / "config.json"
-    wanted = json.loads(json.dumps(asdict(config), default=_plain))
+    wanted = run_identity(config)
     if staging.exists():
         if not resume:
             raise OutputExists(f"{staging} holds an unfinished run; use --resume to continue it")
         stored = json.loads(config_file.read_text()) if config_file.exists() else None
         if stored is not None and stored != wanted:
-            raise ValueError(f"{staging} was started with another configuration; remove it to start over")
+            raise ValueError(f"{staging} was started with another configuration or OCP version; "
+                             "remove it to start over")
 
 
 def prepare(out: Path, config: DatasetConfig, resume: bool) -> Staging:
@@ -338,7 +347,7 @@ def prepare(out: Path, config: DatasetConfig, resume: bool) -> Staging:
     config_file = staging / "config.json"
     staging.mkdir(parents=True, exist_ok=True)
     if not config_file.exists():
-        Staging(staging).write_json(config_file, json.loads(json.dumps(asdict(config), default=_plain)))
+        Staging(staging).write_json(config_file, run_identity(config))
     return Staging(staging)
 
 
@@ -388,7 +397,8 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, backend: str = 
     bar.close()
     summary = _summary(config, records, [k for r in records for k in r["episodes"]])
     begin = time.perf_counter()
-    table = assembler.finish({"config": asdict(config), "control_period_s": 0.03, "fps_label": 33, **summary})
+    table = assembler.finish({"config": asdict(config), "ocp_fingerprint": run_identity(config)["ocp_fingerprint"],
+                                "control_period_s": 0.03, "fps_label": 33, **summary})
     write_s += time.perf_counter() - begin
     wall = time.perf_counter() - start
     summary["timing"]["write_s"] = round(write_s, 2)

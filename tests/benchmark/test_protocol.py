@@ -80,3 +80,15 @@ def test_evaluate_cli_bad_input(tmp_path):
     result = subprocess.run([sys.executable, "-m", "wolfvla.cli", "evaluate", "--policy", "zero", "--families",
                              "fly", "--out", str(tmp_path / "y")], capture_output=True, text=True)
     assert result.returncode == 2 and "unknown task families" in result.stderr
+
+
+def test_reference_cache_keys_on_the_ocp(monkeypatch):
+    from wolfvla.benchmark import references
+    from wolfvla.scene.tasks import sample_task
+
+    cache = references.ReferenceCache(None)
+    task = sample_task("squat", 7, "eval")
+    key = cache._key(task, 7)
+    assert cache._key(task, 7) == key
+    monkeypatch.setattr(references, "ocp_fingerprint", lambda: "another-ocp")
+    assert cache._key(task, 7) != key  # a changed OCP never serves an old reference

@@ -172,3 +172,18 @@ def test_validate_reports_problems(tiny_dataset, tmp_path):
     problems = json.loads(result.stdout)["problems"]
     assert any("NaN" in p for p in problems)
     assert _cli("validate", str(root)).returncode == 0
+
+
+def test_resume_refuses_a_staging_area_of_another_ocp(tmp_path, monkeypatch):
+    import importlib
+
+    from wolfvla import generate as generate_module
+
+    synthesize_module = importlib.import_module("wolfvla.ocp.synthesize")  # the module, not the function
+
+    out = tmp_path / "ds"
+    generate_module.prepare(out, MINI, resume=False)
+    generate_module.check_output(out, MINI, resume=True)  # same OCP: resumable
+    monkeypatch.setattr(synthesize_module, "ocp_fingerprint", lambda: "another-ocp")
+    with pytest.raises(ValueError, match="OCP version"):
+        generate_module.check_output(out, MINI, resume=True)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from wolfvla.ocp import synthesize
+from wolfvla.ocp.synthesize import ocp_fingerprint
 from wolfvla.scene.tasks import Task, sample_task
 from wolfvla.trajectory import Trajectory
 
@@ -12,7 +13,10 @@ DEFAULT_DIR = Path(__file__).resolve().parents[2] / "data" / "benchmark" / "refe
 
 
 class ReferenceCache:
-    """``get(task, seed)``: the task's accepted OC solution (None if the OCP rejects it)."""
+    """``get(task, seed)``: the task's accepted OC solution (None if the OCP rejects it).
+
+    Keys include ``ocp_fingerprint()``: after a change to the OCP the references are
+    solved again rather than served from an older design."""
 
     def __init__(self, root: Path | str | None = DEFAULT_DIR):
         self.root = Path(root) if root is not None else None
@@ -22,7 +26,8 @@ class ReferenceCache:
         import hashlib
         import json
 
-        text = json.dumps({"task": task.to_dict(), "seed": seed}, sort_keys=True, default=str)
+        text = json.dumps({"task": task.to_dict(), "seed": seed, "ocp": ocp_fingerprint()},
+                          sort_keys=True, default=str)
         return f"{task.family}-{hashlib.sha1(text.encode()).hexdigest()[:12]}"
 
     def get(self, task: Task, seed: int) -> Trajectory | None:

@@ -15,6 +15,26 @@ from wolfvla.robot.model import RobotModel
 from wolfvla.trajectory import Trajectory
 
 
+@lru_cache(maxsize=1)
+def ocp_fingerprint() -> str:
+    """A digest of everything that shapes a solution (the OCP and robot code, the model
+    file): caches of solved motions key on it, so a changed weight or phase design
+    never serves a motion solved under the old one."""
+    import hashlib
+    from pathlib import Path
+
+    from wolfvla.robot import rh5_constants as rh5
+
+    package = Path(__file__).resolve().parents[1]
+    files = sorted([*(package / "ocp").glob("*.py"), *(package / "robot").glob("*.py"),
+                    package / "trajectory.py", rh5.MODEL_XML])
+    digest = hashlib.sha1()
+    for path in files:
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]
+
+
 @lru_cache(maxsize=4)
 def default_builder() -> ProblemBuilder:
     return ProblemBuilder(RobotModel.load())
