@@ -3,9 +3,10 @@
 Work is split into *slots* (one accepted plan each: its nominal expert rollout and
 ``perturbed_per_plan`` DART rollouts) and slots into fixed-size *chunks* per family,
 run by worker processes (or Ray tasks). A chunk solves its slots in order, each
-warm-started from the previous slot's solution when their knots match (a measured
-4-10x fewer iterations). Chunks do not depend on the number of workers, so the same
-seed gives the same episodes whatever ``--workers`` is.
+warm-started from the previous slot's solution when their knots match (measured:
+3-7 Box-FDDP iterations instead of 6-27 cold, benchmarks/ocp_speed.py). Chunks do
+not depend on the number of workers, so the same seed gives the same episodes
+whatever ``--workers`` is.
 
 Everything a slot produces is staged under ``<out>.staging/`` with atomic renames,
 the slot's marker last; a killed run resumed with ``--resume`` skips finished slots
