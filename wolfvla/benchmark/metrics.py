@@ -27,6 +27,7 @@ from wolfvla.ocp.feasibility import terrain_from_dict
 from wolfvla.ocp.terrain import Staircase
 from wolfvla.robot import rh5_constants as rh5
 from wolfvla.robot.model import RobotModel
+from wolfvla.robot.state import wrap_angle, yaw_of
 from wolfvla.sim.falls import FallCriteria
 from wolfvla.trajectory import Trajectory
 
@@ -45,7 +46,7 @@ class SuccessCriteria:
 
 
 def heading_of_feet(rotations: list[np.ndarray]) -> float:
-    yaws = [math.atan2(r[1, 0], r[0, 0]) for r in rotations]
+    yaws = [yaw_of(r) for r in rotations]
     return float(math.atan2(np.mean(np.sin(yaws)), np.mean(np.cos(yaws))))
 
 
@@ -105,7 +106,7 @@ class SuccessTracker:
             ok = np.linalg.norm(mid - self.goal_mid) < c.position_tol_m
         elif self.family == "turn":
             yaw = heading_of_feet([s.rotation for s in soles])
-            error = abs(math.degrees(math.atan2(math.sin(yaw - self.goal_yaw), math.cos(yaw - self.goal_yaw))))
+            error = abs(math.degrees(wrap_angle(yaw - self.goal_yaw)))
             ok = error < c.yaw_tol_deg and np.linalg.norm(mid - self.goal_mid) < c.position_tol_m
         elif self.family == "squat":
             depth = self.start_z - self.squat_z

@@ -22,6 +22,7 @@ from wolfvla.ocp import costs
 from wolfvla.ocp.phases import FEET, CoMMove, DoubleSupport, FootPose, Hold, Phase, Step
 from wolfvla.robot import rh5_constants as rh5
 from wolfvla.robot.model import RobotModel
+from wolfvla.robot.state import wrap_angle, yaw_of
 
 
 @dataclass(frozen=True)
@@ -102,7 +103,7 @@ def swing_reference(start: FootPose, end: FootPose, clearance: float, s: float) 
         z = start.z + (top - start.z) * lift - (top - end.z) * lower
     x = start.x + (end.x - start.x) * travel
     y = start.y + (end.y - start.y) * travel
-    dyaw = np.arctan2(np.sin(end.yaw - start.yaw), np.cos(end.yaw - start.yaw))
+    dyaw = wrap_angle(end.yaw - start.yaw)
     yaw = start.yaw + dyaw * travel
     return pin.SE3(FootPose(x, y, z, yaw).rotation(), np.array([x, y, z]))
 
@@ -144,8 +145,7 @@ class ProblemBuilder:
         out = {}
         for foot, fid in self.foot_ids.items():
             m = data.oMf[fid]
-            yaw = float(np.arctan2(m.rotation[1, 0], m.rotation[0, 0]))
-            out[foot] = FootPose(*(float(c) for c in m.translation), yaw=yaw)
+            out[foot] = FootPose(*(float(c) for c in m.translation), yaw=yaw_of(m.rotation))
         return out
 
     # -- references --------------------------------------------------------------------
@@ -157,7 +157,7 @@ class ProblemBuilder:
     @staticmethod
     def heading_of(feet: dict[str, FootPose]) -> float:
         a, b = feet["left"].yaw, feet["right"].yaw
-        return float(a + np.arctan2(np.sin(b - a), np.cos(b - a)) / 2)
+        return float(a + wrap_angle(b - a) / 2)
 
     def com_target(self, feet: dict[str, FootPose], toward: str | None, height: float) -> np.ndarray:
         mid = (feet["left"].position + feet["right"].position) / 2
@@ -274,8 +274,7 @@ class ProblemBuilder:
                 for k in range(phase.knots):
                     s = (k + 1) / phase.knots
                     ref = swing_reference(start, end, phase.clearance, s)
-                    yaw = float(np.arctan2(ref.rotation[1, 0], ref.rotation[0, 0]))
-                    heading = self.heading_of({**feet, phase.swing: FootPose(0, 0, 0, yaw)})
+                    heading = self.heading_of({**feet, phase.swing: FootPose(0, 0, 0, yaw_of(ref.rotation))})
                     add(self.running_model(feet, (phase.stance,), com, heading, swing=phase.swing, swing_ref=ref),
                         Knot("running", (phase.stance,), com, heading, dict(feet), phase.swing, ref, index),
                         mid_shift(feet) + (end.position[:2] - start.position[:2]) * s / 2)

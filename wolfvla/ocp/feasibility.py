@@ -17,6 +17,7 @@ import pinocchio as pin
 from wolfvla.ocp.terrain import FlatGround, Staircase
 from wolfvla.robot import rh5_constants as rh5
 from wolfvla.robot.model import RobotModel
+from wolfvla.robot.state import wrap_angle, yaw_of
 
 FOOT_CORNERS = np.array([[x, y, 0.0] for x in (-0.11, 0.11) for y in (-0.05, 0.05)])
 
@@ -133,8 +134,7 @@ def check(robot: RobotModel, q: np.ndarray, v: np.ndarray, tau: np.ndarray, cont
         target = feet_ref_final[foot]
         placement = data.oMf[foot_frames[i]]
         errors.append(float(np.linalg.norm(placement.translation - target.position)))
-        yaw = np.arctan2(placement.rotation[1, 0], placement.rotation[0, 0])
-        yaw_errors.append(abs(np.degrees(np.arctan2(np.sin(yaw - target.yaw), np.cos(yaw - target.yaw)))))
+        yaw_errors.append(abs(np.degrees(wrap_angle(yaw_of(placement.rotation) - target.yaw))))
     com = pin.centerOfMass(model, data, q[-1])
     com_error = float(np.linalg.norm(com - com_final))
     checkpoint_error = 0.0

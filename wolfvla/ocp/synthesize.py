@@ -12,6 +12,7 @@ from wolfvla.ocp.phases import FEET, CoMMove, Step
 from wolfvla.ocp.skills import Gait, Skill
 from wolfvla.ocp.solve import Solution, SolverConfig, solve_plan
 from wolfvla.robot.model import RobotModel
+from wolfvla.robot.state import yaw_of
 from wolfvla.trajectory import Trajectory
 
 
@@ -86,8 +87,7 @@ def to_trajectory(builder: ProblemBuilder, solution: Solution, skill: Skill, see
             feet_ref[row, j] = (pose.x, pose.y, pose.z, pose.yaw)
             if knot.swing == foot and knot.swing_ref is not None:
                 ref = knot.swing_ref
-                yaw = np.arctan2(ref.rotation[1, 0], ref.rotation[0, 0])
-                feet_ref[row, j] = (*ref.translation, yaw)
+                feet_ref[row, j] = (*ref.translation, yaw_of(ref.rotation))
             if foot in solution.forces[i]:
                 forces[row, j] = solution.forces[i][foot]
         com_ref[row] = knot.com_target

@@ -16,6 +16,16 @@ import numpy as np
 from wolfvla.robot.model import RobotModel
 
 
+def yaw_of(rotation: np.ndarray) -> float:
+    """Heading of a frame: the angle of its x axis in the world's xy plane."""
+    return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+
+
+def wrap_angle(angle: float) -> float:
+    """The angle in (-pi, pi]: differences of headings taken the short way round."""
+    return float(np.arctan2(np.sin(angle), np.cos(angle)))
+
+
 def quat_wxyz_to_matrix(q: np.ndarray) -> np.ndarray:
     w, x, y, z = q / np.linalg.norm(q)
     return np.array([
