@@ -34,6 +34,7 @@ import numpy as np
 from tqdm import tqdm
 
 from wolfvla.ocp.skills import SKILLS
+from wolfvla.ocp.synthesize import ocp_fingerprint
 
 STAGING_SUFFIX = ".staging"
 
@@ -316,8 +317,6 @@ def staging_for(out: Path) -> Path:
 def run_identity(config: DatasetConfig) -> dict:
     """What a resumed run must share with the run it continues: the configuration and
     the OCP it solves with (``ocp_fingerprint``)."""
-    from wolfvla.ocp.synthesize import ocp_fingerprint
-
     return {**json.loads(json.dumps(asdict(config), default=_plain)), "ocp_fingerprint": ocp_fingerprint()}
 
 
@@ -398,8 +397,8 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, backend: str = 
     bar.close()
     summary = _summary(config, records, [k for r in records for k in r["episodes"]])
     begin = time.perf_counter()
-    table = assembler.finish({"config": asdict(config), "ocp_fingerprint": run_identity(config)["ocp_fingerprint"],
-                                "control_period_s": 0.03, "fps_label": 33, **summary})
+    table = assembler.finish({"config": asdict(config), "ocp_fingerprint": ocp_fingerprint(),
+                              "control_period_s": 0.03, "fps_label": 33, **summary})
     write_s += time.perf_counter() - begin
     wall = time.perf_counter() - start
     summary["timing"]["write_s"] = round(write_s, 2)

@@ -175,15 +175,11 @@ def test_validate_reports_problems(tiny_dataset, tmp_path):
 
 
 def test_resume_refuses_a_staging_area_of_another_ocp(tmp_path, monkeypatch):
-    import importlib
-
     from wolfvla import generate as generate_module
-
-    synthesize_module = importlib.import_module("wolfvla.ocp.synthesize")  # the module, not the function
 
     out = tmp_path / "ds"
     generate_module.prepare(out, MINI, resume=False)
     generate_module.check_output(out, MINI, resume=True)  # same OCP: resumable
-    monkeypatch.setattr(synthesize_module, "ocp_fingerprint", lambda: "another-ocp")
+    monkeypatch.setattr(generate_module, "ocp_fingerprint", lambda: "another-ocp")
     with pytest.raises(ValueError, match="OCP version"):
         generate_module.check_output(out, MINI, resume=True)
