@@ -72,17 +72,21 @@ def _cmd_generate(args) -> int:
 
     from wolfvla.config import get_preset
     from wolfvla.dataset.writer import STATISTICS
-    from wolfvla.generate import OutputExists, check_output, generate, with_overrides
+    from wolfvla.generate import OutputExists, check_backend, check_output, generate, with_overrides
 
     try:
         config = with_overrides(get_preset(args.preset).dataset, args.families, args.episodes, args.seed)
         if args.workers < 1:
             raise ValueError("--workers must be at least 1")
+        check_backend(args.backend)
         check_output(Path(args.out), config, args.resume)  # every check before any work
     except (OutputExists, ValueError) as exc:
         raise UsageError(str(exc)) from None
-    summary = generate(config, Path(args.out), workers=args.workers, backend=args.backend,
-                       address=args.address, resume=args.resume, keep_staging=args.keep_staging)
+    try:
+        summary = generate(config, Path(args.out), workers=args.workers, backend=args.backend,
+                           address=args.address, resume=args.resume, keep_staging=args.keep_staging)
+    except FileExistsError as exc:  # --out appeared while generating: kept, and so is the staging area
+        raise UsageError(f"{exc}; move it away and rerun with --resume") from None
     print((Path(args.out) / STATISTICS).read_text(), file=sys.stderr)
     print(json.dumps(summary))
     return 0 if summary["episodes"] > 0 else 1
@@ -97,19 +101,45 @@ def _cmd_validate(args) -> int:
 
 
 def _cmd_calibrate_noise(args) -> int:
-    from wolfvla.dataset.calibrate import calibrate_family, noise_table
     from wolfvla.ocp.skills import SKILLS
 
     unknown = [f for f in args.families if f not in SKILLS]
     if unknown:
-        raise UsageError(f"unknown task families {unknown}")
+        raise UsageError(f"unknown task famil{'y' if len(unknown) == 1 else 'ies'} {unknown}; "
+                         f"families are {list(SKILLS)}")
+    for name in ("plans", "rollouts"):
+        if getattr(args, name) < 1:
+            raise UsageError(f"--{name} must be at least 1, got {getattr(args, name)}")
+    from wolfvla.generate.calibrate import calibrate_family, noise_table
+
     results = [calibrate_family(f, plans=args.plans, rollouts=args.rollouts) for f in args.families or SKILLS]
     print(noise_table(results), file=sys.stderr)
     print(json.dumps({r.family: r.to_dict() for r in results}))
     return 0
 
 
+def _check_evaluate_paths(args) -> None:
+    """UsageError for evaluate's paths before any work: a checkpoint that is missing or
+    does not load, an --out that is an existing file."""
+    if args.checkpoint:
+        checkpoint = Path(args.checkpoint)
+        if not checkpoint.is_file():
+            raise UsageError(f"--checkpoint {checkpoint} not found" if not checkpoint.exists()
+                             else f"--checkpoint {checkpoint} is not a file")
+        if args.policy == "clone":
+            from wolfvla.policy.clone.modeling_clone import ClonePolicy
+
+            try:
+                ClonePolicy.load(checkpoint)
+            except ValueError as exc:
+                raise UsageError(f"--checkpoint {exc}") from None
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} exists and is not a folder")
+
+
 def _cmd_evaluate(args) -> int:
+    _check_evaluate_paths(args)
     from wolfvla.benchmark.policies import make_policy
     from wolfvla.benchmark.protocol import evaluate, get_benchmark
 
@@ -146,7 +176,7 @@ def _cmd_preview(args) -> int:
 
     try:
         traj = Trajectory.load(args.trajectory)
-    except FileNotFoundError as exc:
+    except (FileNotFoundError, ValueError) as exc:
         raise UsageError(str(exc)) from None
     viz = open_viewer()
     show_terrain(viz, traj.terrain)

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -89,15 +91,34 @@ class Trajectory:
 
     @classmethod
     def load(cls, path: Path | str) -> "Trajectory":
+        """FileNotFoundError when either file is missing; ValueError, naming the file,
+        when one is unreadable (truncated, foreign, arrays or keys missing)."""
         path = Path(path).with_suffix(".npz")
         if not path.exists() or not path.with_suffix(".json").exists():
             raise FileNotFoundError(f"{path} (and its .json) not found")
-        meta = json.loads(path.with_suffix(".json").read_text())
-        with np.load(path) as arrays:
-            data = {name: arrays[name] for name in ARRAYS}
-        return cls(family=meta["family"], params=meta["params"], seed=meta["seed"], dt=meta["dt"],
-                   terrain=meta["terrain"], footsteps=meta["footsteps"], cost_terms=meta["cost_terms"],
-                   solver=meta["solver"], report=meta["report"], **data)
+        if not zipfile.is_zipfile(path):  # numpy would call it pickled data and suggest allow_pickle
+            raise ValueError(f"{path} is not a readable trajectory: not an .npz archive (truncated or foreign)")
+        try:
+            meta = json.loads(path.with_suffix(".json").read_text())
+            with np.load(path) as arrays:
+                missing = [name for name in ARRAYS if name not in arrays.files]
+                if missing:
+                    raise ValueError(f"arrays {missing} missing")
+                data = {name: arrays[name] for name in ARRAYS}
+            return cls(family=meta["family"], params=meta["params"], seed=meta["seed"], dt=meta["dt"],
+                       terrain=meta["terrain"], footsteps=meta["footsteps"], cost_terms=meta["cost_terms"],
+                       solver=meta["solver"], report=meta["report"], **data)
+        except FileNotFoundError:
+            raise
+        # a truncated or foreign file fails in numpy, zipfile, zlib or json with their own errors
+        except (OSError, EOFError, ValueError, KeyError, TypeError, AttributeError, zipfile.BadZipFile,
+                zlib.error) as exc:
+            raise ValueError(f"{path} is not a readable trajectory: {_one_line(exc)}") from None
+
+
+def _one_line(exc: Exception) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
 
 
 def _jsonable(value):

@@ -1,4 +1,5 @@
-"""Checks of a generated dataset: schema, NaN, limits, episode lengths, video frames.
+"""Checks of a generated dataset: schema, NaN, limits, episode lengths, video frames,
+the OC reference of every plan.
 
     wolfvla validate DIR      (exit status 1 with the list of problems when invalid)
 """
@@ -13,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from wolfvla.dataset import schema
+from wolfvla.dataset.references import load_reference
 from wolfvla.dataset.writer import EPISODES_TABLE, INFO
 
 MIN_FRAMES = 10
@@ -36,6 +38,27 @@ def _episodes_meta(root: Path) -> pd.DataFrame:
 def _video_frames(path: Path) -> int:
     with av.open(str(path)) as container:
         return sum(1 for _ in container.decode(video=0))
+
+
+def _reference_problems(root: Path, table: pd.DataFrame) -> list[str]:
+    """Every plan's reference exists, loads, is that plan and of the episode's family."""
+    if "reference" not in table.columns:
+        return [f"{EPISODES_TABLE}: no reference column (the plans' OC references are not kept)"]
+    problems = []
+    missing = table["reference"].isna()
+    if missing.any():
+        problems.append(f"episodes {[int(e) for e in table.loc[missing, 'episode_index']]}: no reference")
+    for (plan_id, _), rows in table[~missing].groupby(["plan_id", "reference"], sort=False):
+        episodes = [int(e) for e in rows["episode_index"]]
+        try:
+            traj = load_reference(root, rows.iloc[0])
+        except ValueError as exc:
+            problems.append(f"episodes {episodes}: {exc}")
+            continue
+        wrong = sorted(set(rows["family"]) - {traj.family})
+        if wrong:
+            problems.append(f"episodes {episodes} of plan {plan_id}: family {wrong}, their reference {traj.family}")
+    return problems
 
 
 def validate(root: Path | str, decode_videos: bool = True) -> list[str]:
@@ -118,6 +141,7 @@ def validate(root: Path | str, decode_videos: bool = True) -> list[str]:
         keys = table["plan_id"].astype(str) + "/" + table["rollout_index"].astype(str)
         if keys.duplicated().any():
             problems.append(f"duplicated episodes: {list(keys[keys.duplicated()])}")
+        problems += _reference_problems(root, table)
 
     # videos: every episode's span has as many frames as its data rows
     prefix = f"videos/{schema.IMAGE_KEY}"

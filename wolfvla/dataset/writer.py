@@ -1,13 +1,21 @@
 """Assemble staged episodes into a LeRobot v3.0 dataset, plus wolfvla's own tables.
 
 Written to ``<root>.assembling`` and renamed to ``root`` only when complete, so a
-killed assembly never leaves a dataset that looks finished. Besides LeRobot's files,
+killed assembly never leaves a dataset that looks finished; an existing ``root`` is
+replaced only when asked (``finish(overwrite=True)``). Besides LeRobot's files,
 ``meta/`` holds:
 
 * ``wolfvla_episodes.parquet``: one row per episode (family, target type and colour,
   placement, distractors, horizon, stair rise or squat height, seed, OC solve
   statistics, expert tracking error, nominal/perturbed and noise level, plan id,
-  instruction);
+  instruction, ``reference``: the path of its plan's OC reference relative to the
+  dataset root);
+* ``wolfvla_references/<plan_id>.npz`` + ``.json``: the OC reference of every plan, in
+  ``Trajectory.save``'s format: arrays t, q, v, tau, K (T, 25, 62) feedback gains,
+  contacts (the contact schedule), feet_ref, com_ref, forces; the JSON holds params,
+  seed, terrain, footsteps, solver log, cost terms and feasibility report. One per
+  plan, shared by its nominal and perturbed episodes (``wolfvla.dataset.references``
+  loads them);
 * ``wolfvla_statistics.md``: the paper-style statistics table;
 * ``wolfvla_info.json``: the generation config, the true control period, counts.
 """
@@ -25,6 +33,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from wolfvla.dataset import schema
+from wolfvla.dataset.references import copy_reference
 from wolfvla.dataset.stats import statistics_markdown
 
 ENCODER_QUEUE = 4096  # frames (2 minutes of episode; at most 0.6 GB)
@@ -37,8 +46,9 @@ class DatasetAssembler:
     """Appends episodes to a LeRobot dataset under ``<root>.assembling``; ``finish``
     writes wolfvla's tables and renames it to ``root``.
 
-    ``add`` takes arrays (state (T, 63), action (T, 25), images (T, 224, 224, 3) uint8)
-    and one row of the episodes table (with ``instruction``).
+    ``add`` takes arrays (state (T, 63), action (T, 25), images (T, 224, 224, 3) uint8),
+    one row of the episodes table (with ``instruction`` and ``plan_id``) and the saved
+    trajectory the episode executed (copied in as the plan's reference).
     """
 
     def __init__(self, root: Path, repo_id: str):
@@ -61,7 +71,7 @@ class DatasetAssembler:
                                              streaming_encoding=True, encoder_queue_maxsize=ENCODER_QUEUE)
         self.rows: list[dict] = []
 
-    def add(self, arrays: dict, meta: dict) -> None:
+    def add(self, arrays: dict, meta: dict, reference: Path | str | None = None) -> None:
         if len(arrays["state"]) > ENCODER_QUEUE:
             raise ValueError(f"episode of {len(arrays['state'])} frames is longer than the encoder queue")
         state = arrays["state"].astype(np.float32)
@@ -70,27 +80,39 @@ class DatasetAssembler:
             self.dataset.add_frame({schema.STATE_KEY: state[k], schema.ACTION_KEY: action[k],
                                     schema.IMAGE_KEY: arrays["images"][k], "task": meta["instruction"]})
         self.dataset.save_episode()
-        self.rows.append({"episode_index": len(self.rows), **meta})
+        row = {"episode_index": len(self.rows), **meta}
+        if reference is not None:
+            row["reference"] = copy_reference(reference, self.building, meta["plan_id"])
+        self.rows.append(row)
 
-    def finish(self, info: dict) -> pd.DataFrame:
+    def finish(self, info: dict, overwrite: bool = False) -> pd.DataFrame:
+        """Write the tables and move the dataset into place. An existing ``root`` is
+        replaced only with ``overwrite``; otherwise FileExistsError, raised before
+        anything is touched (``finish`` can be called again)."""
+        if self.root.exists() and not overwrite:
+            raise FileExistsError(f"{self.root} exists; nothing replaced (the episodes stay in "
+                                  f"{self.building}, unfinished; finish(overwrite=True) replaces it)")
         self.dataset.finalize()
         table = pd.DataFrame(self.rows)
         table.to_parquet(self.building / EPISODES_TABLE, index=False)
         (self.building / STATISTICS).write_text(statistics_markdown(table) + "\n")
         (self.building / INFO).write_text(json.dumps(info, indent=1, default=str))
-        if self.root.exists():
+        if self.root.is_dir() and not self.root.is_symlink():
             shutil.rmtree(self.root)
+        elif self.root.exists() or self.root.is_symlink():
+            self.root.unlink()
         self.building.rename(self.root)
         return table
 
 
-def write_dataset(root: Path, repo_id: str, episodes: Iterable[tuple[dict, dict]], total: int,
-                  info: dict) -> pd.DataFrame:
-    """All episodes at once (see ``DatasetAssembler``)."""
+def write_dataset(root: Path, repo_id: str, episodes: Iterable[tuple], total: int, info: dict,
+                  overwrite: bool = False) -> pd.DataFrame:
+    """All episodes at once (see ``DatasetAssembler``): each (arrays, meta) or
+    (arrays, meta, reference trajectory path)."""
     assembler = DatasetAssembler(root, repo_id)
-    for arrays, meta in tqdm(episodes, total=total, desc="writing LeRobot dataset", unit="episode", leave=False):
-        assembler.add(arrays, meta)
-    return assembler.finish(info)
+    for episode in tqdm(episodes, total=total, desc="writing LeRobot dataset", unit="episode", leave=False):
+        assembler.add(*episode)
+    return assembler.finish(info, overwrite=overwrite)
 
 
 def read_episodes_table(root: Path) -> pd.DataFrame:

@@ -13,7 +13,8 @@ the slot's marker last; a killed run resumed with ``--resume`` skips finished sl
 and redoes the others from their seeds, bit for bit. The staged episodes are written,
 in chunk order and while the workers go on, into a LeRobot dataset under
 ``<out>.assembling`` that becomes ``<out>`` when complete (a killed run rebuilds it
-from the staging area). Rejected plans and fallen perturbed rollouts are counted,
+from the staging area), each plan's staged trajectory copied in as its OC reference
+(``wolfvla.dataset.references``). Rejected plans and fallen perturbed rollouts are counted,
 never written.
 """
 
@@ -23,6 +24,7 @@ import hashlib
 import json
 import os
 import shutil
+import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field, replace
@@ -87,7 +89,7 @@ class DatasetConfig:
         return 1 + self.perturbed_per_plan
 
 
-# Calibrated on 2026-12-15 with wolfvla.dataset.calibrate (2 plans x 8 rollouts per level,
+# Calibrated on 2026-12-15 with wolfvla.generate.calibrate (2 plans x 8 rollouts per level,
 # horizon S, servos kp 600 legs / 300 arms): the largest level at which the expert
 # recovers (wolfvla.sim.execute.recovered) in >= 70% of rollouts. Recovery at
 # 0.01/0.02/0.03/0.04/0.05/0.06/0.08 rad:
@@ -321,9 +323,12 @@ def run_identity(config: DatasetConfig) -> dict:
 
 
 def check_output(out: Path, config: DatasetConfig, resume: bool) -> None:
-    """Raise ValueError when the run cannot start here; writes nothing."""
+    """Raise ValueError when the run cannot start here; leaves nothing behind."""
     out = Path(out)
     staging = staging_for(out)
+    if out.exists() and not out.is_dir():
+        raise OutputExists(f"{out} exists and is not a folder")
+    check_writable(out)
     if out.exists() and any(out.iterdir()):
         if not resume:
             raise OutputExists(f"{out} exists and is not empty; use --resume or another --out")
@@ -338,6 +343,35 @@ def check_output(out: Path, config: DatasetConfig, resume: bool) -> None:
         if stored is not None and stored != wanted:
             raise ValueError(f"{staging} was started with another configuration or OCP version; "
                              "remove it to start over")
+
+
+def check_writable(out: Path) -> None:
+    """ValueError unless the folder that will hold ``out`` and its ``.staging`` and
+    ``.assembling`` siblings can be created and written: a probe file is created and
+    removed in the nearest existing ancestor (permissions alone say nothing for root)."""
+    parent = Path(os.path.abspath(out)).parent
+    while not parent.exists() and not parent.is_symlink():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ValueError(f"cannot write {out}: {parent} is not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".wolfvla-probe-", dir=parent)
+    except OSError as exc:
+        raise ValueError(f"cannot write {out}: {parent} is not writable ({exc.strerror or exc})") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+def check_backend(backend: str) -> None:
+    """ValueError when the backend cannot run here (Ray not installed)."""
+    if backend not in ("process", "ray"):
+        raise ValueError(f"unknown backend {backend!r}; use process or ray")
+    if backend == "ray":
+        try:
+            import ray  # noqa: F401
+        except ImportError:
+            raise ValueError("--backend ray needs Ray, which cannot be imported here "
+                             "(pip install -e '.[ray]'); or use --backend process") from None
 
 
 def prepare(out: Path, config: DatasetConfig, resume: bool) -> Staging:
@@ -373,6 +407,9 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, backend: str = 
 
     out = Path(out)
     staging = prepare(out, config, resume)
+    # a resumed run killed after its dataset was renamed into place rebuilds it (its
+    # staging area proves it wrote it); any other existing output is never replaced
+    replace_finished = resume and out.is_dir() and any(out.iterdir())
     jobs = ordered_chunks(config)
     total_slots = sum(len(c.slots) for c in jobs)
     start = time.perf_counter()
@@ -387,8 +424,9 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, backend: str = 
         while next_chunk in finished:  # write every chunk whose predecessors are written
             for record in finished.pop(next_chunk):
                 begin = time.perf_counter()
+                reference = staging.trajectory_path(record["family"], record["slot"])
                 for key in record["episodes"]:
-                    assembler.add(*staging.read_episode(key))
+                    assembler.add(*staging.read_episode(key), reference=reference)
                 write_s += time.perf_counter() - begin
                 records.append(record)
             next_chunk += 1
@@ -397,8 +435,10 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, backend: str = 
     bar.close()
     summary = _summary(config, records, [k for r in records for k in r["episodes"]])
     begin = time.perf_counter()
+    if out.is_dir() and not any(out.iterdir()):
+        out.rmdir()  # an empty folder given as --out (check_output allows it)
     table = assembler.finish({"config": asdict(config), "ocp_fingerprint": ocp_fingerprint(),
-                              "control_period_s": 0.03, "fps_label": 33, **summary})
+                              "control_period_s": 0.03, "fps_label": 33, **summary}, overwrite=replace_finished)
     write_s += time.perf_counter() - begin
     wall = time.perf_counter() - start
     summary["timing"]["write_s"] = round(write_s, 2)

@@ -1,0 +1,174 @@
+"""Bad input to the CLI: exit status 2, one line naming the problem, nothing written."""
+
+from __future__ import annotations
+
+import os
+import pickle
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wolfvla.cli import main
+from wolfvla.trajectory import Trajectory
+
+
+def _trajectory(knots: int = 3) -> Trajectory:
+    """A small well-formed trajectory (files only: never executed)."""
+    n = knots + 1
+    return Trajectory(family="squat", params={"height": 0.8}, seed=0, dt=0.03, t=np.arange(n) * 0.03,
+                      q=np.zeros((n, 32)), v=np.zeros((n, 31)), tau=np.zeros((knots, 25)),
+                      K=np.zeros((knots, 25, 62)), contacts=np.ones((n, 2), bool), feet_ref=np.zeros((n, 2, 4)),
+                      com_ref=np.zeros((knots, 3)), forces=np.zeros((knots, 2, 6)), report={"accepted": True})
+
+
+@pytest.fixture
+def bad_trajectories(tmp_path) -> dict[str, Path]:
+    """A garbage .npz, a truncated real one (each with a valid .json) and a missing one."""
+    real = _trajectory(40).save(tmp_path / "real.npz")
+    garbage = tmp_path / "garbage.npz"
+    garbage.write_bytes(os.urandom(2000))
+    garbage.with_suffix(".json").write_text(real.with_suffix(".json").read_text())
+    truncated = tmp_path / "truncated.npz"
+    truncated.write_bytes(real.read_bytes()[: real.stat().st_size // 2])
+    truncated.with_suffix(".json").write_text(real.with_suffix(".json").read_text())
+    return {"garbage": garbage, "truncated": truncated, "missing": tmp_path / "missing.npz"}
+
+
+def _assert_usage_error(code: int, err: str, command: str, *names: str) -> None:
+    assert code == 2, err
+    assert "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith(f"wolfvla {command}: error: "), err
+    for name in names:
+        assert name in lines[0], (name, err)
+
+
+def _listing(folder: Path) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+# -- trajectories -----------------------------------------------------------------------------
+def test_trajectory_load_names_unreadable_files(bad_trajectories, tmp_path):
+    for kind in ("garbage", "truncated"):
+        with pytest.raises(ValueError, match="not a readable trajectory"):
+            Trajectory.load(bad_trajectories[kind])
+    with pytest.raises(FileNotFoundError):
+        Trajectory.load(bad_trajectories["missing"])
+    partial = tmp_path / "partial.npz"  # a real npz without the gains
+    np.savez(partial, **{name: np.zeros(2) for name in ("t", "q", "v", "tau")})
+    partial.with_suffix(".json").write_text(bad_trajectories["garbage"].with_suffix(".json").read_text())
+    with pytest.raises(ValueError, match="'K'"):
+        Trajectory.load(partial)
+
+
+@pytest.mark.parametrize("kind", ["garbage", "truncated", "missing"])
+def test_execute_and_preview_refuse_a_bad_trajectory(bad_trajectories, tmp_path, capsys, kind):
+    path = bad_trajectories[kind]
+    before = _listing(tmp_path)
+    code = main(["execute", str(path), "--out", str(tmp_path / "episode")])
+    _assert_usage_error(code, capsys.readouterr().err, "execute", path.stem)
+    code = main(["preview", str(path), "--html", str(tmp_path / "x.html")])
+    _assert_usage_error(code, capsys.readouterr().err, "preview", path.stem)
+    assert _listing(tmp_path) == before
+
+
+# -- calibrate-noise --------------------------------------------------------------------------
+@pytest.mark.parametrize("argv, names", [
+    (["--plans", "0"], ["--plans", "0"]),
+    (["--rollouts", "0"], ["--rollouts", "0"]),
+    (["--families", "squat", "moonwalk"], ["moonwalk"]),
+])
+def test_calibrate_noise_refuses_bad_counts_and_families(capsys, argv, names):
+    code = main(["calibrate-noise", *argv])
+    _assert_usage_error(code, capsys.readouterr().err, "calibrate-noise", *names)
+
+
+# -- generate ---------------------------------------------------------------------------------
+def test_generate_with_ray_backend_needs_ray(tmp_path):
+    out = tmp_path / "dataset"
+    code = ("import sys; sys.modules['ray'] = None; from wolfvla.cli import main; "
+            f"sys.exit(main(['generate', '--backend', 'ray', '--families', 'squat', '--out', {str(out)!r}]))")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    _assert_usage_error(run.returncode, run.stderr, "generate", "Ray")
+    assert _listing(tmp_path) == []
+
+
+def test_generate_refuses_an_output_it_cannot_write(tmp_path, capsys):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    for out in (blocker / "dataset", blocker):
+        code = main(["generate", "--families", "squat", "--out", str(out)])
+        _assert_usage_error(code, capsys.readouterr().err, "generate", str(blocker), "not a folder")
+    assert _listing(tmp_path) == ["a_file"] and blocker.read_text() == "not a folder"
+    code = main(["generate", "--families", "squat", "--out", "/proc/wolfvla-dataset"])  # root cannot write there
+    _assert_usage_error(code, capsys.readouterr().err, "generate", "/proc", "not writable")
+    assert not Path("/proc/wolfvla-dataset").exists()
+
+
+def test_writability_probe_leaves_nothing(tmp_path):
+    from wolfvla.generate import check_writable
+
+    check_writable(tmp_path / "new" / "deeper" / "dataset")
+    assert _listing(tmp_path) == []
+
+
+# -- evaluate and the clone checkpoint ---------------------------------------------------------
+class _Payload:
+    """Unpickling this would create ``marker``: a checkpoint that runs code."""
+
+    def __init__(self, marker: Path):
+        self.marker = marker
+
+    def __reduce__(self):
+        return (open, (str(self.marker), "w"))
+
+
+def _payload_checkpoint(tmp_path: Path) -> tuple[Path, Path]:
+    marker = tmp_path / "code_ran"
+    path = tmp_path / "payload.pt"
+    path.write_bytes(pickle.dumps({"config": _Payload(marker)}, protocol=2))
+    return path, marker
+
+
+def test_clone_checkpoint_round_trip_and_refuses_code(tmp_path):
+    from wolfvla.policy.clone.configuration_clone import CloneConfig
+    from wolfvla.policy.clone.modeling_clone import ClonePolicy, _MLP
+
+    config = CloneConfig(width=8, depth=1)
+    stats = {"x_mean": np.zeros(4), "x_std": np.ones(4), "y_mean": np.zeros(2), "y_std": np.ones(2)}
+    policy = ClonePolicy(_MLP(4, 2, 8, 1), stats, config, {"dataset": "d", "frames": 3, "final_loss": 0.5})
+    loaded = ClonePolicy.load(policy.save(tmp_path / "clone.pt"))
+    assert loaded.config == config and loaded.meta == policy.meta
+    x = np.ones((1, 4), np.float32)
+    import torch
+
+    with torch.no_grad():
+        assert np.allclose(loaded.net(torch.from_numpy(x)).numpy(), policy.net(torch.from_numpy(x)).numpy())
+
+    payload, marker = _payload_checkpoint(tmp_path)
+    with pytest.raises(ValueError, match="not a clone checkpoint"):
+        ClonePolicy.load(payload)
+    assert not marker.exists()
+    (tmp_path / "garbage.pt").write_bytes(os.urandom(500))
+    with pytest.raises(ValueError, match="not a clone checkpoint"):
+        ClonePolicy.load(tmp_path / "garbage.pt")
+
+
+def test_evaluate_refuses_bad_checkpoint_and_out(tmp_path, capsys):
+    payload, marker = _payload_checkpoint(tmp_path)
+    garbage = tmp_path / "garbage.pt"
+    garbage.write_bytes(os.urandom(500))
+    out = tmp_path / "eval"
+    for checkpoint in (tmp_path / "missing.pt", garbage, payload):
+        code = main(["evaluate", "--policy", "clone", "--checkpoint", str(checkpoint), "--out", str(out)])
+        _assert_usage_error(code, capsys.readouterr().err, "evaluate", "--checkpoint", checkpoint.name)
+    assert not marker.exists() and not out.exists()
+    taken = tmp_path / "results.txt"
+    taken.write_text("keep me")
+    code = main(["evaluate", "--policy", "zero", "--out", str(taken)])
+    _assert_usage_error(code, capsys.readouterr().err, "evaluate", "--out", str(taken), "not a folder")
+    assert taken.read_text() == "keep me"
