@@ -16,3 +16,7 @@ for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 os.environ.setdefault("SVT_LOG", "1")  # the AV1 encoder of LeRobot's videos: errors only
 
 __version__ = "0.1.0"
+
+from wolfvla.env.registration import register as _register_environments  # noqa: E402
+
+_register_environments()  # gym.make("wolfvla/WalkForward-v0") works after ``import wolfvla``

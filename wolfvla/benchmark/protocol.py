@@ -1,62 +1,103 @@
 """The evaluation protocol: tasks x horizons {S, M, L} x {no distractors, distractors} x N
 rollouts, seeded and reproducible; per-episode records, aggregates and paper tables.
 
-    wolfvla evaluate --policy expert --preset tiny --out data/eval/expert
+    wolfvla evaluate --policy expert --preset small --workers 2 --out data/eval/expert
+
+Each (family, horizon, index) names one unseen motion (its OC reference), posed once
+without and once with distractors; every episode has its own scene, start perturbation
+and pushes. The examiner keeps what the episode is (family, horizon, seeds, reference)
+to itself: a policy gets observations, and only a reference policy (``sees_reference``)
+gets the reference. delta-ROM is normalised by the largest mean reference step ROM over
+the *preset's* whole reference set (every family), stored with the references, so
+``--families`` or ``--episodes`` never change it. ``episodes.jsonl`` grows as episodes
+finish; a killed run given the same ``--out`` resumes from it.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import time
-from dataclasses import asdict, dataclass, replace
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import asdict, dataclass, field, replace
+from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 from tqdm import tqdm
 
-from wolfvla.benchmark.metrics import rom
-from wolfvla.benchmark.references import DEFAULT_DIR, ReferenceCache
+from wolfvla.benchmark.metrics import ROM_METRICS, rom_normaliser, step_roms
 from wolfvla.ocp.skills import SKILLS
+from wolfvla.scene.tasks import HORIZONS
+from wolfvla.task.pushes import PushConfig
+from wolfvla.task.references import DEFAULT_DIR, ReferenceCache, evaluation_task
+from wolfvla.task.start import StartPerturbation
+from wolfvla.task.success import SuccessCriteria
+
+INSTRUCTIONS = ("tagged", "paraphrased", "stripped", "empty")
+IMAGES = ("on", "off")
+STATES = ("full", "proprio")
 
 
 @dataclass(frozen=True)
 class BenchmarkConfig:
-    """families x horizons x distractor settings x episodes rollouts.
+    """families x horizons x distractor settings x episodes rollouts, and the settings
+    every episode runs under (all recorded with the results).
 
-    instruction: tagged (default), paraphrased (held-out paraphrases) or stripped (no
-    spatial tags), the paper's language ablations.
+    preset: the protocol whose reference set fixes the delta-ROM normaliser and whose
+        dataset preset's training tasks the unseen-distance is measured against.
+    instruction: tagged (default), paraphrased (held-out paraphrases), stripped (no
+        spatial tags) or empty (no language): the paper's language ablations.
+    image: on, or off (a black frame; the key stays so every policy keeps its inputs).
+    state: full (q, v with the free-flyer pose, the paper's) or proprio (what an IMU
+        would know: no world position or heading).
+    push: seeded pushes on the torso (count 0: none), the robustness setting.
+    start: the seeded perturbation of every episode's start pose.
     """
 
+    preset: str = "paper"
     families: tuple[str, ...] = tuple(SKILLS)
-    horizons: tuple[str, ...] = ("S", "M", "L")
+    horizons: tuple[str, ...] = HORIZONS
     distractors: tuple[bool, ...] = (False, True)
     episodes: int = 20
     seed: int = 0
     instruction: str = "tagged"
+    image: str = "on"
+    state: str = "full"
+    push: PushConfig = field(default_factory=PushConfig)
+    start: StartPerturbation = field(default_factory=StartPerturbation)
+    criteria: SuccessCriteria = field(default_factory=SuccessCriteria)
     time_limit_factor: float = 1.5
 
     def __post_init__(self):
         unknown = [f for f in self.families if f not in SKILLS]
-        if unknown:
+        if unknown or not self.families:
             raise ValueError(f"unknown task families {unknown}; families are {list(SKILLS)}")
-        bad = [h for h in self.horizons if h not in ("S", "M", "L")]
+        bad = [h for h in self.horizons if h not in HORIZONS]
         if bad or not self.horizons:
             raise ValueError(f"horizons must be among S, M, L; got {self.horizons}")
         if self.episodes < 1:
             raise ValueError("--episodes must be at least 1")
+        for name, value, allowed in (("instruction", self.instruction, INSTRUCTIONS),
+                                     ("image", self.image, IMAGES), ("state", self.state, STATES)):
+            if value not in allowed:
+                raise ValueError(f"unknown {name} setting {value!r}; choose one of {', '.join(allowed)}")
+
+    def to_dict(self) -> dict:
+        return json.loads(json.dumps(asdict(self), default=str))
 
 
 BENCHMARK_PRESETS = {
-    "tiny": BenchmarkConfig(horizons=("S",), episodes=1),
-    "paper": BenchmarkConfig(),
+    "tiny": BenchmarkConfig(preset="tiny", horizons=("S",), episodes=1),  # 14 episodes
+    "small": BenchmarkConfig(preset="small", episodes=5),  # 210 episodes
+    "paper": BenchmarkConfig(preset="paper"),  # 840 episodes, the paper's protocol
 }
 
 
 def get_benchmark(name: str, **overrides) -> BenchmarkConfig:
     if name not in BENCHMARK_PRESETS:
         raise ValueError(f"unknown benchmark preset {name!r}; choose one of {', '.join(BENCHMARK_PRESETS)}")
-    config = BENCHMARK_PRESETS[name]
-    return replace(config, **{k: v for k, v in overrides.items() if v is not None})
+    return replace(BENCHMARK_PRESETS[name], **{k: v for k, v in overrides.items() if v is not None})
 
 
 @dataclass(frozen=True)
@@ -65,68 +106,245 @@ class EpisodeSpec:
     horizon: str
     distractors: bool
     index: int
-    seed: int
+    task_seed: int  # the motion (shared by the two distractor settings)
+    scene_seed: int  # the scene, start perturbation and pushes
+
+    @property
+    def key(self) -> str:
+        return f"{self.family}/{self.horizon}/{int(self.distractors)}/{self.index}"
 
 
 def episode_specs(config: BenchmarkConfig) -> list[EpisodeSpec]:
+    """Seeds from the family's and horizon's fixed positions, so a subset of families or
+    horizons gives the same episodes as the whole protocol."""
     specs = []
-    for f, family in enumerate(config.families):
-        for h, horizon in enumerate(config.horizons):
-            for d, distractors in enumerate(config.distractors):
+    for family in config.families:
+        f = list(SKILLS).index(family)
+        for horizon in config.horizons:
+            h = HORIZONS.index(horizon)
+            for distractors in config.distractors:
                 for i in range(config.episodes):
-                    seed = config.seed + 1_000_000 * (f + 1) + 10_000 * h + 1_000 * d + i
-                    specs.append(EpisodeSpec(family, horizon, distractors, i, seed))
+                    task_seed = config.seed + 1_000_000 * (f + 1) + 10_000 * h + i
+                    scene_seed = task_seed + 1_000 * (2 + int(distractors))
+                    specs.append(EpisodeSpec(family, horizon, distractors, i, task_seed, scene_seed))
     return specs
 
 
-def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: ReferenceCache) -> dict:
+# -- the reference set -------------------------------------------------------------------------
+def _reference_task(spec: EpisodeSpec, config: BenchmarkConfig, cache: ReferenceCache):
+    return evaluation_task(spec.family, spec.task_seed, spec.horizon, spec.distractors, cache,
+                           scene_seed=spec.scene_seed)
+
+
+def _solve(specs: list[EpisodeSpec], config: BenchmarkConfig, root: str) -> int:
+    import wolfvla  # noqa: F401  (thread settings in a fresh process)
+
+    cache = ReferenceCache(root)
+    for spec in specs:
+        _reference_task(spec, config, cache)
+    return len(specs)
+
+
+def solve_references(specs: list[EpisodeSpec], config: BenchmarkConfig, cache: ReferenceCache,
+                     workers: int = 1, progress: bool = True) -> None:
+    """Solve (once, into the cache) the reference of every distinct motion of ``specs``."""
+    motions = list({(s.family, s.horizon, s.index): s for s in specs}.values())  # one per motion
+    missing = [s for s in motions if not (cache.root and _cached(s, config, cache))]
+    if not missing:
+        return
+    bar = tqdm(total=len(missing), desc="solving OC references", unit="motion", disable=not progress)
+    if workers <= 1 or cache.root is None:
+        for spec in missing:
+            _reference_task(spec, config, cache)
+            bar.update()
+    else:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+            futures = [pool.submit(_solve, missing[k::workers * 4], config, str(cache.root))
+                       for k in range(min(len(missing), workers * 4))]
+            for future in as_completed(futures):
+                bar.update(future.result())
+    bar.close()
+
+
+def _cached(spec: EpisodeSpec, config: BenchmarkConfig, cache: ReferenceCache) -> bool:
+    from wolfvla.scene.tasks import sample_task
+
+    task = sample_task(spec.family, spec.task_seed, "eval", distractors=0, horizon=spec.horizon)
+    path = cache.path(task)
+    return path.exists() or path.with_suffix(".rejected").exists()
+
+
+def reference_normaliser(config: BenchmarkConfig, cache: ReferenceCache, workers: int = 1,
+                         progress: bool = True) -> dict:
+    """max_t' mu_R(t', m) over the reference set of ``config.preset`` (every family,
+    horizon and index), computed once and stored with the references."""
+    from wolfvla.robot import RobotModel
+    from wolfvla.ocp.feasibility import terrain_from_dict
+    from wolfvla.ocp.synthesize import ocp_fingerprint
+
+    preset = get_benchmark(config.preset)
+    specs = [s for s in episode_specs(replace(preset, distractors=(False,)))]
+    identity = {"preset": preset.preset, "seed": preset.seed, "episodes": preset.episodes,
+                "horizons": list(preset.horizons), "ocp": ocp_fingerprint()}
+    name = hashlib.sha1(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:12]
+    path = cache.root / f"rom-normaliser-{name}.json" if cache.root is not None else None
+    if path is not None and path.exists():
+        return json.loads(path.read_text())
+    solve_references(specs, preset, cache, workers, progress)
+    robot = RobotModel.load()
+    steps: dict[str, dict[str, list[float]]] = {}
+    ids = []
+    for spec in specs:
+        _, reference, _ = _reference_task(spec, preset, cache)
+        family_steps = steps.setdefault(spec.family, {m: [] for m in ROM_METRICS})
+        for m, values in step_roms(reference.q, robot, terrain_from_dict(reference.terrain)).items():
+            family_steps[m] += values
+        ids.append(reference.id)
+    normaliser = {"identity": identity, "normaliser": rom_normaliser(steps), "references": len(ids),
+                  "mu_reference": {f: {m: float(np.mean(v[m])) for m in ROM_METRICS} for f, v in steps.items()}}
+    if path is not None:
+        tmp = path.with_name(path.name + ".part")
+        tmp.write_text(json.dumps(normaliser, indent=1))
+        tmp.replace(path)
+    return normaliser
+
+
+# -- one episode ---------------------------------------------------------------------------------
+def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: ReferenceCache,
+                training: dict[str, list[dict]] | None = None) -> dict:
+    from wolfvla.benchmark.unseen import nearest_training_distance
     from wolfvla.env.wolfvla_env import WolfVLAEnv
+    from wolfvla.ocp.feasibility import terrain_from_dict
 
     env = WolfVLAEnv(family=spec.family, horizon=spec.horizon, distractors=spec.distractors,
-                     instruction_mode=config.instruction, render_images=policy.needs_images,
-                     time_limit_factor=config.time_limit_factor, references=references)
+                     instruction_mode=config.instruction,
+                     image=config.image if policy.needs_images else "off", state=config.state,
+                     start=config.start, push=config.push, time_limit_factor=config.time_limit_factor,
+                     references=references, criteria=config.criteria)
     start = time.perf_counter()
-    observation, info = env.reset(seed=spec.seed)
-    policy.reset(observation, info, env.reference)
-    qs = [observation["state"][:32]]
+    observation, info = env.reset(seed=spec.scene_seed, options={"task_seed": spec.task_seed})
+    episode = env.episode_record()  # the examiner's: never handed to a learned policy
+    if getattr(policy, "sees_reference", False):
+        policy.give_reference(episode.reference)
+    policy.reset(observation)
     terminated = truncated = False
     while not (terminated or truncated):
         observation, _, terminated, truncated, info = env.step(policy.act(observation))
-        qs.append(observation["state"][:32])
-    robot = env.world.robot
+    tracker, reference, task = episode.tracker, episode.reference, episode.task
+    terrain = terrain_from_dict(reference.terrain)
     record = {
         "policy": policy.name, "family": spec.family, "horizon": spec.horizon, "distractors": spec.distractors,
-        "episode": spec.index, "seed": spec.seed, "task_seed": info["task_seed"],
-        "success": bool(info["is_success"]), "soft_success": info["soft_success"], "fell": bool(info["fell"]),
-        "steps": info["steps"], "reference_steps": env.reference.knots, "reference_id": info["reference_id"],
-        "n_distractors": info["distractors"], "instruction": env.instruction,
-        "rom": rom(np.array(qs), robot), "rom_reference": rom(env.reference.q, robot),
+        "episode": spec.index, "key": spec.key, "task_seed": episode.task_seed, "scene_seed": spec.scene_seed,
+        "success": bool(info["is_success"]), "soft_success": tracker.soft_success, "fell": bool(tracker.fell),
+        "goal_counted_at": tracker.goal_counted_at, "steps": env.steps, "reference_steps": reference.knots,
+        "reference_id": reference.id, "params": task.params, "n_distractors": len(task.scene.distractors),
+        "target": f"{task.scene.target.colour} {task.scene.target.type}", "instruction": env.instruction,
+        "start": episode.start, "pushes": len(episode.pushes),
+        "nearest_train_distance": (nearest_training_distance(spec.family, task.params, training)
+                                   if training is not None else None),
+        "rom_steps": step_roms(np.array(episode.q), episode.robot, terrain),
+        "rom_reference_steps": step_roms(reference.q, episode.robot, terrain),
         "wall_s": round(time.perf_counter() - start, 3),
     }
     env.close()
     return record
 
 
+def _run_many(policy, specs: list[EpisodeSpec], config: BenchmarkConfig, root: str | None,
+              training) -> list[dict]:
+    import wolfvla  # noqa: F401
+
+    cache = ReferenceCache(root)
+    return [run_episode(policy, spec, config, cache, training) for spec in specs]
+
+
+# -- the whole protocol --------------------------------------------------------------------------
+def _read_done(out: Path, identity: dict) -> list[dict]:
+    """Records of a previous run into ``out`` with the same protocol (resume)."""
+    protocol_file, episodes_file = out / "protocol.json", out / "episodes.jsonl"
+    if not protocol_file.exists():
+        return []
+    stored = json.loads(protocol_file.read_text())
+    if stored != identity:
+        raise ValueError(f"{out} holds results of another protocol or policy; use another --out")
+    if not episodes_file.exists():
+        return []
+    records = []
+    for line in episodes_file.read_text().splitlines():
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:  # a line cut short by a kill: that episode runs again
+            break
+    return records
+
+
 def evaluate(policy, config: BenchmarkConfig, out: Path | str, references_dir: Path | str | None = DEFAULT_DIR,
-             progress: bool = True) -> dict:
-    """Run the protocol; write episodes.jsonl, aggregate.csv and the tables into ``out``."""
+             progress: bool = True, workers: int = 1, training: dict[str, list[dict]] | None = None) -> dict:
+    """Run the protocol; write episodes.jsonl, aggregate.csv and the tables into ``out``.
+
+    ``training``: parameters of the training tasks to measure each episode's unseen
+    distance against (default: every task the preset's dataset generation may solve).
+    """
     from wolfvla.benchmark.results import aggregate, write_results
+    from wolfvla.benchmark.unseen import cached_training_parameters
 
     out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} exists and is not a folder")
+    identity = {"policy": policy.name, "protocol": config.to_dict()}
+    done = _read_done(out, identity)
     out.mkdir(parents=True, exist_ok=True)
+    (out / "protocol.json").write_text(json.dumps(identity, indent=1))
     references = ReferenceCache(references_dir)
+    if training is None:
+        from wolfvla.config import get_preset
+
+        training = cached_training_parameters(get_preset(config.preset).dataset, references.root)
+    normaliser = reference_normaliser(config, references, workers, progress)
     specs = episode_specs(config)
-    records = []
-    tmp = out / "episodes.jsonl.part"
-    with tmp.open("w") as stream:
-        for spec in tqdm(specs, desc=f"evaluating {policy.name}", unit="episode", disable=not progress):
-            record = run_episode(policy, spec, config, references)
+    finished = {r["key"] for r in done}
+    todo = [s for s in specs if s.key not in finished]
+    solve_references(todo, config, references, workers, progress)
+    records = [r for r in done if r["key"] in {s.key for s in specs}]
+    with (out / "episodes.jsonl").open("w") as stream:  # rewritten whole: drops a cut-short line
+        for record in records:
             stream.write(json.dumps(record) + "\n")
+        stream.flush()
+        bar = tqdm(total=len(specs), initial=len(records), desc=f"evaluating {policy.name}", unit="episode",
+                   disable=not progress)
+        for batch in _episodes(policy, todo, config, references, workers, training):
+            for record in batch:
+                stream.write(json.dumps(record) + "\n")
+                records.append(record)
             stream.flush()
-            records.append(record)
-    tmp.replace(out / "episodes.jsonl")
-    table = aggregate(records)
-    write_results(records, table, out, policy.name, asdict(config))
+            bar.update(len(batch))
+            bar.set_postfix(success=f"{100 * np.mean([r['success'] for r in records]):.0f}%")
+        bar.close()
+    order = {s.key: k for k, s in enumerate(specs)}
+    records.sort(key=lambda r: order[r["key"]])
+    table = aggregate(records, normaliser["normaliser"])
+    write_results(records, table, out, policy.name, config.to_dict(), normaliser)
     return {"policy": policy.name, "episodes": len(records),
             "success": round(100.0 * float(np.mean([r["success"] for r in records])), 1),
-            "fell": round(100.0 * float(np.mean([r["fell"] for r in records])), 1), "out": str(out)}
+            "fell": round(100.0 * float(np.mean([r["fell"] for r in records])), 1),
+            "min_nearest_train_distance": min((r["nearest_train_distance"] for r in records
+                                               if r["nearest_train_distance"] is not None), default=None),
+            "out": str(out)}
+
+
+def _episodes(policy, specs, config, references, workers, training):
+    """Batches of finished episode records (one batch per task cell)."""
+    cells: dict[tuple, list[EpisodeSpec]] = {}
+    for spec in specs:
+        cells.setdefault((spec.family, spec.horizon, spec.distractors), []).append(spec)
+    if workers <= 1:
+        for cell in cells.values():
+            for spec in cell:
+                yield [run_episode(policy, spec, config, references, training)]
+        return
+    root = str(references.root) if references.root is not None else None
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        futures = [pool.submit(_run_many, policy, cell[k:k + 5], config, root, training)
+                   for cell in cells.values() for k in range(0, len(cell), 5)]
+        for future in as_completed(futures):
+            yield future.result()

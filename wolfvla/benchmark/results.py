@@ -1,4 +1,13 @@
-"""Aggregates of an evaluation: success, soft success and delta-ROM per cell."""
+"""Aggregates of an evaluation: success, soft success and delta-ROM per cell, and the
+files that hold them (every file written to a temporary name, then renamed).
+
+delta-ROM (``delta_hip``, ``delta_knee``, ``delta_ankle``) pools the step ROMs of the
+cell's *successful* episodes, actual against their references, normalised by the
+reference set's ``max_t' mu_R(t', m)`` (``metrics.rom_normaliser``); NaN when the cell
+has no success. ``delta_*_all`` is the same over every episode (fallen ones up to the
+fall), reported beside it; ``rom_*_mu``/``_sigma`` and ``rom_ref_*_mu``/``_sigma`` are
+the statistics across steps behind them (radians).
+"""
 
 from __future__ import annotations
 
@@ -8,54 +17,64 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from wolfvla.benchmark.metrics import ROM_METRICS
+from wolfvla.benchmark.metrics import ROM_METRICS, delta_rom, mu_sigma
 
 STAIRS = ("stairs_up", "stairs_up_down")
 
 
-def aggregate(records: list[dict]) -> pd.DataFrame:
-    """One row per (family, horizon, distractors): rates in percent, delta-ROM in percent.
+def _pooled(records: list[dict], key: str, metric: str) -> list[float]:
+    return [value for r in records for value in r[key][metric]]
 
-    delta-ROM is normalised, for each joint, by the largest mean reference ROM of any
-    task over the whole evaluation (paper, eq. delta-ROM).
-    """
-    frame = pd.DataFrame(records)
-    for m in ROM_METRICS:
-        frame[f"rom_{m}"] = [r["rom"][m] for r in records]
-        frame[f"rom_ref_{m}"] = [r["rom_reference"][m] for r in records]
-    reference_by_task = {t: {m: part[f"rom_ref_{m}"].mean() for m in ROM_METRICS}
-                         for t, part in frame.groupby("family")}
-    scale = {m: max(v[m] for v in reference_by_task.values()) for m in ROM_METRICS}
+
+def aggregate(records: list[dict], normaliser: dict[str, float]) -> pd.DataFrame:
+    """One row per (family, horizon, distractors): rates in percent, delta-ROM in percent."""
+    groups: dict[tuple, list[dict]] = {}
+    for record in records:
+        groups.setdefault((record["family"], record["horizon"], bool(record["distractors"])), []).append(record)
     rows = []
-    for (family, horizon, distractors), part in frame.groupby(["family", "horizon", "distractors"], sort=False):
-        actual = {family: {m: part[f"rom_{m}"].mean() for m in ROM_METRICS}}
-        reference = {family: {m: part[f"rom_ref_{m}"].mean() for m in ROM_METRICS}}
-        deltas = {m: 100.0 * abs(actual[family][m] - reference[family][m]) / scale[m] if scale[m] > 0 else np.nan
-                  for m in ROM_METRICS}
-        soft = part["soft_success"].dropna()
-        rows.append({
-            "family": family, "horizon": horizon, "distractors": bool(distractors), "episodes": len(part),
-            "success": 100.0 * part["success"].mean(),
-            "soft_success": 100.0 * soft.mean() if len(soft) else np.nan,
-            "fell": 100.0 * part["fell"].mean(),
-            **{f"delta_{m}": deltas[m] for m in ROM_METRICS},
-        })
+    for (family, horizon, distractors), part in groups.items():
+        won = [r for r in part if r["success"]]
+        soft = [r["soft_success"] for r in part if r["soft_success"] is not None]
+        row = {"family": family, "horizon": horizon, "distractors": distractors, "episodes": len(part),
+               "success": 100.0 * np.mean([r["success"] for r in part]),
+               "soft_success": 100.0 * np.mean(soft) if soft else np.nan,
+               "fell": 100.0 * np.mean([r["fell"] for r in part]),
+               "min_nearest_train_distance": min((r["nearest_train_distance"] for r in part
+                                                  if r.get("nearest_train_distance") is not None), default=np.nan)}
+        for m in ROM_METRICS:
+            actual, reference = _pooled(won, "rom_steps", m), _pooled(won, "rom_reference_steps", m)
+            row[f"delta_{m}"] = delta_rom(actual, reference, normaliser[m])
+            row[f"delta_{m}_all"] = delta_rom(_pooled(part, "rom_steps", m), _pooled(part, "rom_reference_steps", m),
+                                              normaliser[m])
+            row[f"rom_{m}_mu"], row[f"rom_{m}_sigma"] = mu_sigma(actual)
+            row[f"rom_ref_{m}_mu"], row[f"rom_ref_{m}_sigma"] = mu_sigma(reference)
+        rows.append(row)
     return pd.DataFrame(rows)
 
 
-def write_results(records: list[dict], table: pd.DataFrame, out: Path, policy: str, config: dict) -> None:
+def _write(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def write_results(records: list[dict], table: pd.DataFrame, out: Path, policy: str, config: dict,
+                  normaliser: dict) -> None:
     from wolfvla.reports.tables import table1, table_success
 
     out = Path(out)
-    table.to_csv(out / "aggregate.csv", index=False)
+    _write(out / "aggregate.csv", table.to_csv(index=False))
     for name, (markdown, latex) in {
         "table1": table1(table, policy),
         "table3": table_success(table, policy, per_task=True),
         "table2": table_success(table, policy, per_task=False),
     }.items():
-        (out / f"{name}.md").write_text(markdown + "\n")
-        (out / f"{name}.tex").write_text(latex + "\n")
-    (out / "summary.json").write_text(json.dumps({"policy": policy, "config": config,
-                                                  "episodes": len(records)}, indent=1, default=str))
-
-
+        _write(out / f"{name}.md", markdown + "\n")
+        _write(out / f"{name}.tex", latex + "\n")
+    summary = {"policy": policy, "config": config, "episodes": len(records),
+               "success": float(np.mean([r["success"] for r in records])) * 100 if records else None,
+               "rom_normaliser": normaliser,
+               "unseen": {"min_nearest_train_distance": min((r["nearest_train_distance"] for r in records
+                                                             if r.get("nearest_train_distance") is not None),
+                                                            default=None)}}
+    _write(out / "summary.json", json.dumps(summary, indent=1, default=str))

@@ -77,3 +77,35 @@ def pinocchio_to_mujoco(robot: RobotModel, q: np.ndarray, v: np.ndarray | None =
         qvel[d + 3:d + 6] = v[3:6]
         qvel[robot.mj_dof_adr] = v[6:]
     return qpos, qvel
+
+
+# -- what a policy is told of the state -----------------------------------------------------
+STATE_MODES = ("full", "proprio")
+PROPRIO_DIM = 2 * 25 + 9
+
+
+def proprioceptive_state(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """What an IMU-equipped robot knows, without a world position or heading: joint
+    positions (25) and velocities (25), the gravity direction in the base frame (3), the
+    base's linear and angular velocity in the base frame (3 + 3; Pinocchio's free-flyer
+    velocity is already expressed there). 59 values."""
+    x, y, z, w = q[3:7] / np.linalg.norm(q[3:7])
+    # third row of the base rotation matrix = the world z axis seen from the base
+    up = np.array([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)])
+    return np.concatenate([q[7:], v[6:], -up, v[:3], v[3:6]])
+
+
+def state_observation(q: np.ndarray, v: np.ndarray, mode: str = "full") -> np.ndarray:
+    """The ``state`` a policy observes: ``full`` (the paper's q, v with the free-flyer
+    pose, 63 values) or ``proprio`` (``proprioceptive_state``, 59 values)."""
+    if mode == "full":
+        return np.concatenate([q, v])
+    if mode == "proprio":
+        return proprioceptive_state(q, v)
+    raise ValueError(f"unknown state mode {mode!r}; modes are {STATE_MODES}")
+
+
+def state_dim(mode: str) -> int:
+    if mode not in STATE_MODES:
+        raise ValueError(f"unknown state mode {mode!r}; modes are {STATE_MODES}")
+    return 63 if mode == "full" else PROPRIO_DIM

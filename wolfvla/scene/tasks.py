@@ -1,10 +1,17 @@
 """Tasks: a scene and the skill parameters that solve it, sampled from a seed.
 
-The target is placed on a 40 x 40 grid of (x, y) cells over a range that fits the
-family; the skill's parameters follow from the placement (walk to 0.5 m in front of
-the target, side-step until it is straight ahead, climb the staircase, turn to face
-it, ...). Horizon classes S, M, L split each family's range of its main parameter
-(distance, angle) into thirds.
+The target is placed in a cell of a 40 x 40 grid of (x, y) cells over a range that
+fits the family (uniformly within the cell); the skill's parameters follow from the
+placement (walk to 0.8 m in front of the target, side-step until it is straight
+ahead, climb the staircase, turn to face it, ...). Horizon classes S, M, L split each
+family's range of its main parameter (distance, angle, depth) into thirds.
+
+Splits: the training and evaluation splits differ in the object-colour pairs that can
+be targets (``splits.py``) *and* in the motions: a task's parameters must lie in its
+split's region of ``parameter_split`` (interleaved bands with empty margins), so no
+evaluation reference repeats a training plan. The parameters come from ``seed``; the
+target's type and colour and the distractors from ``scene_seed`` (default: the same),
+so one motion can be posed with and without distractors.
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ import numpy as np
 from wolfvla.ocp.skills import SKILLS, Skill, make_skill
 from wolfvla.ocp.terrain import Staircase
 from wolfvla.scene.objects import OBJECT_TYPES, SceneObject
+from wolfvla.scene.parameter_split import region_of
 from wolfvla.scene.spec import SceneSpec
 from wolfvla.scene.splits import allowed, check_split, target_colours
 
@@ -40,6 +48,14 @@ class Placement:
         xs = np.linspace(*self.x, GRID)
         ys = np.linspace(*self.y, GRID)
         return float(xs[i]), float(ys[j])
+
+    def position_in_cell(self, i: int, j: int, rng: np.random.Generator) -> tuple[float, float]:
+        """A point drawn uniformly in cell (i, j) (cells are centred on the grid points;
+        the outer half cells are clipped to the range)."""
+        x, y = self.cell_position(i, j)
+        hx, hy = (self.x[1] - self.x[0]) / (2 * (GRID - 1)), (self.y[1] - self.y[0]) / (2 * (GRID - 1))
+        return (float(np.clip(x + rng.uniform(-hx, hx), *self.x)),
+                float(np.clip(y + rng.uniform(-hy, hy), *self.y)))
 
     def usable(self, i: int, j: int) -> bool:
         x, y = self.cell_position(i, j)
@@ -95,7 +111,7 @@ HORIZON_EDGES: dict[str, tuple[float, float]] = {
     "side_walk": (0.7, 1.1),  # distance [m], range 0.3..1.5
     "stairs_up": (1.07, 1.73),  # distance to the stairs [m], range 0.4..2.4
     "stairs_up_down": (1.07, 1.73),
-    "turn": (2.73, 2.94),  # |angle| [rad], range ~2.36..3.14
+    "turn": (2.557, 2.850),  # |angle| [rad], range 2.266..3.142 (targets behind: 130-180 deg)
     "squat": (0.147, 0.197),  # depth [m], range 0.097..0.247
     "walk_around": (1.4, 2.4),  # distance [m], range 0.4..3.4
 }
@@ -172,10 +188,11 @@ def sample_distractors(rng: np.random.Generator, count: int, target: SceneObject
 
 
 def sample_task(family: str, seed: int, split: str = "train", distractors: int | None = None,
-                horizon: str | None = None) -> Task:
-    """A task of the family from the seed: target type, colour and grid cell, the skill's
-    parameters, and ``distractors`` objects (None: 0-3 at random). ``horizon`` restricts
-    the grid cells to one horizon class."""
+                horizon: str | None = None, scene_seed: int | None = None) -> Task:
+    """A task of the family: from ``seed`` the grid cell, the point in it and the skill's
+    parameters (in the split's parameter region, of horizon ``horizon`` if given); from
+    ``scene_seed`` (default ``seed``) the target's type and colour (the split's pairs)
+    and ``distractors`` objects (None: 0-3 at random)."""
     if family not in PLACEMENTS:
         raise ValueError(f"unknown task family {family!r}; choose one of {', '.join(PLACEMENTS)}")
     check_split(split)
@@ -183,22 +200,25 @@ def sample_task(family: str, seed: int, split: str = "train", distractors: int |
         raise ValueError(f"unknown horizon {horizon!r}; horizons are {HORIZONS}")
     rng = np.random.default_rng(seed)
     placement = PLACEMENTS[family]
-    kind = placement.target_types[int(rng.integers(len(placement.target_types)))]
-    colours = target_colours(kind, split)
-    colour = colours[int(rng.integers(len(colours)))]
-    for _ in range(10_000):
+    for _ in range(20_000):
         i, j = int(rng.integers(GRID)), int(rng.integers(GRID))
         if not placement.usable(i, j):
             continue
-        x, y = placement.cell_position(i, j)
+        x, y = placement.position_in_cell(i, j, rng)
         params, staircase = _params_for(family, x, y, rng)
+        if region_of(family, params) != split:
+            continue
         if horizon is None or horizon_of(family, params) == horizon:
             break
     else:
-        raise RuntimeError(f"no grid cell of {family} in horizon {horizon}")
+        raise RuntimeError(f"no task of {family} in horizon {horizon} and the {split} region")
+    scene_rng = np.random.default_rng(seed if scene_seed is None else scene_seed)
+    kind = placement.target_types[int(scene_rng.integers(len(placement.target_types)))]
+    colours = target_colours(kind, split)
+    colour = colours[int(scene_rng.integers(len(colours)))]
     target = SceneObject(kind, colour, round(x, 4), round(y, 4))
-    count = int(rng.integers(0, 4)) if distractors is None else int(distractors)
-    others = sample_distractors(rng, count, target, _path(family, params, target), split)
+    count = int(scene_rng.integers(0, 4)) if distractors is None else int(distractors)
+    others = sample_distractors(scene_rng, count, target, _path(family, params, target), split)
     scene = SceneSpec(family=family, target=target, distractors=others, staircase=staircase, split=split,
                       seed=seed, grid_cell=(i, j))
     return Task(scene, params)

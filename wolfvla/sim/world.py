@@ -74,6 +74,13 @@ class World:
         self.data.ctrl[self.robot.mj_actuator_of_joint] = targets
         mujoco.mj_step(self.model, self.data, nstep=self.substeps)
 
+    def push(self, body: str, force: np.ndarray | None) -> None:
+        """Apply an external force [N, world frame] at the body's centre of mass until
+        changed; None removes it."""
+        self.data.xfrc_applied[self.model.body(body).id] = 0.0
+        if force is not None:
+            self.data.xfrc_applied[self.model.body(body).id, :3] = force
+
     def warnings(self) -> dict[str, int]:
         """MuJoCo warnings raised so far (name -> count), empty when all is well."""
         return {

@@ -9,6 +9,7 @@ perturbation-augmented (DART) rollouts, it has seen the expert correct them
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import asdict
 from pathlib import Path
 
@@ -36,7 +37,9 @@ class _MLP(nn.Module):
 
 
 class ClonePolicy:
-    name, needs_images = "clone", False
+    """Sees the observation only (state, instruction): the goal comes from the tags."""
+
+    name, needs_images, sees_reference = "clone", False, False
 
     def __init__(self, net: _MLP, stats: dict, config: CloneConfig, meta: dict):
         self.net = net.eval()
@@ -45,7 +48,10 @@ class ClonePolicy:
         self.meta = meta
         self.goal = None
 
-    def reset(self, observation, info, reference=None):
+    def reset(self, observation):
+        if len(observation["state"]) != 63:
+            raise ValueError("the clone policy reads the full state (63: q, v with the free-flyer pose); "
+                             f"got {len(observation['state'])} values (state mode 'proprio'?)")
         self.goal = Goal.from_instruction(observation["instruction"])
 
     def act(self, observation):
@@ -63,12 +69,24 @@ class ClonePolicy:
 
     @classmethod
     def load(cls, path: Path | str) -> "ClonePolicy":
-        blob = torch.load(path, weights_only=False)
-        config = CloneConfig(**blob["config"])
-        stats = blob["stats"]
-        net = _MLP(len(stats["x_mean"]), len(stats["y_mean"]), config.width, config.depth)
-        net.load_state_dict(blob["state_dict"])
-        return cls(net, stats, config, blob["meta"])
+        """Load without running code from the file (``weights_only``: tensors and plain
+        containers only); ValueError, naming the file, when it is not a clone checkpoint."""
+        try:
+            with warnings.catch_warnings():  # a foreign pickle's protocol warning: it is refused below
+                warnings.filterwarnings("ignore", message="Detected pickle protocol")
+                blob = torch.load(path, weights_only=True)
+            config = CloneConfig(**blob["config"])
+            stats = blob["stats"]
+            net = _MLP(len(stats["x_mean"]), len(stats["y_mean"]), config.width, config.depth)
+            net.load_state_dict(blob["state_dict"])
+            return cls(net, stats, config, blob["meta"])
+        except FileNotFoundError:
+            raise
+        except Exception as exc:  # refused pickles, truncated archives, other blobs: many error types
+            # torch's refusal is a paragraph; its cause follows "WeightsUnpickler error:"
+            lines = str(exc).split("WeightsUnpickler error:")[-1].strip().splitlines()
+            raise ValueError(f"{path} is not a clone checkpoint ({type(exc).__name__}: "
+                             f"{lines[0] if lines else ''})") from None
 
 
 def load_pairs(dataset: Path | str, nominal_only: bool = False) -> tuple[np.ndarray, np.ndarray, pd.DataFrame]:
