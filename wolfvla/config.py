@@ -49,7 +49,7 @@ PRESETS: dict[str, Preset] = {
     # hours on a CPU: 20 plans per family, two perturbed rollouts each (420 episodes)
     "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=20, perturbed_per_plan=2, chunk_size=5,
-                                          repo_id="wolfvla/small")),
+                                          repo_id="wolfvla/small"), benchmark="small"),
     # paper scale, for a cluster (--backend ray): about 15,400 episodes
     "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=1100, perturbed_per_plan=1, chunk_size=10,

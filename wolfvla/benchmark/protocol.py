@@ -159,8 +159,7 @@ def solve_references(specs: list[EpisodeSpec], config: BenchmarkConfig, cache: R
             bar.update()
     else:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(_solve, missing[k::workers * 4], config, str(cache.root))
-                       for k in range(min(len(missing), workers * 4))]
+            futures = [pool.submit(_solve, [spec], config, str(cache.root)) for spec in missing]
             for future in as_completed(futures):
                 bar.update(future.result())
     bar.close()
