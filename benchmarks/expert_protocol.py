@@ -23,6 +23,7 @@ import wolfvla  # noqa: F401
 from wolfvla.benchmark.policies import ExpertPolicy, StandPolicy, ZeroPolicy
 from wolfvla.benchmark.protocol import evaluate, get_benchmark
 from wolfvla.dataset.stats import ABBREVIATIONS
+from wolfvla.task.references import DEFAULT_DIR  # noqa: F401  (the default cache)
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -47,13 +48,15 @@ def main() -> None:
     parser.add_argument("--preset", default="paper", choices=["tiny", "small", "paper"])
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--out", type=Path, default=Path("data/benchmark/reference_policies"))
+    parser.add_argument("--references", type=Path, default=None, help="reference cache (default: the package's)")
     args = parser.parse_args()
     config = get_benchmark(args.preset)
     tables, summaries = {}, {}
     for policy in (ExpertPolicy(), StandPolicy(), ZeroPolicy()):
         start = time.perf_counter()
         out = args.out / args.preset / policy.name
-        summary = evaluate(policy, config, out, workers=args.workers)
+        summary = evaluate(policy, config, out, workers=args.workers,
+                           **({"references_dir": args.references} if args.references else {}))
         summary["wall_s"] = round(time.perf_counter() - start, 1)
         summaries[policy.name] = summary
         tables[policy.name] = pd.read_csv(out / "aggregate.csv")

@@ -47,7 +47,7 @@ def default_trajectories():
 @pytest.fixture(scope="session")
 def references(tmp_path_factory):
     """A reference cache shared by the benchmark tests and the main job."""
-    from wolfvla.benchmark.references import ReferenceCache
+    from wolfvla.task.references import ReferenceCache
 
     return ReferenceCache(tmp_path_factory.mktemp("references"))
 

@@ -22,7 +22,7 @@ def _cmd_run(args) -> int:
     print(report["dataset"].pop("statistics"), file=sys.stderr)
     print(json.dumps(report, indent=2))
     ok = (not report["stand"]["fell"] and report["ocp"]["accepted"] and report["dataset"]["valid"]
-          and report["benchmark"]["expert"]["success"] >= 98.0)
+          and report["benchmark"]["expert"]["success"] >= 98.0 and report["benchmark"]["stand"]["success"] <= 2.0)
     return 0 if ok else 1
 
 
@@ -138,15 +138,31 @@ def _check_evaluate_paths(args) -> None:
         raise UsageError(f"--out {out} exists and is not a folder")
 
 
+def _benchmark_config(args):
+    """The protocol preset with the command line's overrides and ablation switches."""
+    from wolfvla.benchmark.protocol import get_benchmark
+    from wolfvla.task.pushes import PushConfig
+    from wolfvla.task.start import NO_PERTURBATION
+
+    overrides = {"episodes": args.episodes, "families": tuple(args.families) if args.families else None,
+                 "instruction": args.instruction, "image": args.image, "state": args.state}
+    if args.push:
+        overrides["push"] = PushConfig(count=args.push, force_n=args.push_force)
+    if args.no_start_perturbation:
+        overrides["start"] = NO_PERTURBATION
+    return get_benchmark(args.preset, **overrides)
+
+
 def _cmd_evaluate(args) -> int:
     _check_evaluate_paths(args)
     from wolfvla.benchmark.policies import make_policy
-    from wolfvla.benchmark.protocol import evaluate, get_benchmark
+    from wolfvla.benchmark.protocol import evaluate
+    from wolfvla.task.references import DEFAULT_DIR
 
     try:
-        config = get_benchmark(args.preset, episodes=args.episodes,
-                               families=tuple(args.families) if args.families else None,
-                               instruction=args.instruction)
+        config = _benchmark_config(args)
+        if args.workers < 1:
+            raise ValueError("--workers must be at least 1")
         if args.policy == "clone" and not (args.dataset or args.checkpoint):
             raise ValueError("--policy clone needs --dataset DIR (or --checkpoint PATH)")
         if args.dataset and not (Path(args.dataset) / "meta" / "info.json").exists():
@@ -160,9 +176,16 @@ def _cmd_evaluate(args) -> int:
         kwargs = {"config": CloneConfig(nominal_only=args.nominal_only),
                   "out": Path(args.out) / "clone.pt", "progress": True}
     policy = make_policy(args.policy, dataset=args.dataset, checkpoint=args.checkpoint, **kwargs)
-    from wolfvla.benchmark.references import DEFAULT_DIR
+    training = None
+    if args.dataset:
+        from wolfvla.benchmark.unseen import dataset_parameters
 
-    summary = evaluate(policy, config, args.out, references_dir=args.references or DEFAULT_DIR)
+        training = dataset_parameters(args.dataset)
+    try:
+        summary = evaluate(policy, config, args.out, references_dir=args.references or DEFAULT_DIR,
+                           workers=args.workers, training=training)
+    except ValueError as exc:  # e.g. --out holds another protocol's results
+        raise UsageError(str(exc)) from None
     print((Path(args.out) / "table1.md").read_text(), file=sys.stderr)
     print(json.dumps(summary))
     return 0
@@ -307,14 +330,28 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate = sub.add_parser("evaluate", help="run the benchmark protocol for a policy",
                               description="Tasks x S/M/L x {no distractors, distractors} x N rollouts on the "
                                           "evaluation split; writes episodes.jsonl, aggregate.csv, tables.")
-    evaluate.add_argument("--policy", required=True, choices=["expert", "replay", "zero", "random", "clone"])
-    evaluate.add_argument("--dataset", help="dataset to clone from (--policy clone)")
+    from wolfvla.benchmark.policies import BUILT_IN
+
+    evaluate.add_argument("--policy", required=True, choices=list(BUILT_IN))
+    evaluate.add_argument("--dataset", help="dataset to clone from (--policy clone); also the training tasks "
+                                            "each episode's unseen distance is measured against")
     evaluate.add_argument("--checkpoint", help="a saved clone policy (clone.pt)")
     evaluate.add_argument("--nominal-only", action="store_true", help="clone from the nominal rollouts only")
-    evaluate.add_argument("--preset", default="tiny", choices=["tiny", "paper"])
+    evaluate.add_argument("--preset", default="tiny", choices=["tiny", "small", "paper"],
+                          help="protocol: tiny 14 episodes, small 210, paper 840")
     evaluate.add_argument("--episodes", type=int, help="rollouts per task and setting (paper: 20)")
     evaluate.add_argument("--families", nargs="+", metavar="FAMILY")
-    evaluate.add_argument("--instruction", choices=["tagged", "paraphrased", "stripped"])
+    evaluate.add_argument("--instruction", choices=["tagged", "paraphrased", "stripped", "empty"],
+                          help="language ablation (default tagged)")
+    evaluate.add_argument("--image", choices=["on", "off"], help="off: a black ego frame (default on)")
+    evaluate.add_argument("--state", choices=["full", "proprio"],
+                          help="proprio: no world position or heading, as an IMU would know (default full)")
+    evaluate.add_argument("--push", type=int, default=0, metavar="N", help="N seeded pushes on the torso per episode")
+    evaluate.add_argument("--push-force", type=float, default=60.0, metavar="NEWTON",
+                          help="force of each push, held 0.09 s (default 60 N: 5.4 N s)")
+    evaluate.add_argument("--no-start-perturbation", action="store_true",
+                          help="start every episode from the exact standing pose")
+    evaluate.add_argument("--workers", type=int, default=1, help="episodes run in parallel processes")
     evaluate.add_argument("--references", default=None, help="cache of the OC references "
                                                               "(default data/benchmark/references)")
     evaluate.add_argument("--out", required=True, metavar="DIR")

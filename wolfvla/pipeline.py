@@ -4,8 +4,9 @@ Today: load RH5 in both engines and let it stand in MuJoCo physics (ego video,
 figure); solve and plot one motion; generate the preset's dataset (every family solved,
 executed in physics with nominal and perturbed rollouts, rendered, instructed, written
 as LeRobot v3.0), validate it, print its statistics; draw Fig. 1 from the dataset;
-run the benchmark for the expert, the zero policy and the clone baseline (cloned
-with and without the perturbed rollouts). Each later stage appends itself here.
+run the benchmark (unseen motions, perturbed starts, success that holds) for the
+expert, the stand and zero policies and the clone baseline (cloned with and without
+the perturbed rollouts). Each later stage appends itself here.
 """
 
 from __future__ import annotations
@@ -102,26 +103,32 @@ def _relative(path: Path) -> str:
     return str(path.relative_to(REPO_ROOT) if path.is_relative_to(REPO_ROOT) else path)
 
 
-def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: Path | None) -> dict:
-    """The benchmark protocol for the reference policies and the clone baseline, the
-    latter cloned from the dataset with and without its perturbed rollouts."""
+def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: Path | None,
+                        workers: int = 1) -> dict:
+    """The benchmark protocol for the reference policies (expert: must succeed; stand and
+    zero: must fail) and the clone baseline, cloned from the dataset with and without
+    its perturbed rollouts; unseen distances are measured against the dataset's plans."""
     from dataclasses import replace
 
-    from wolfvla.benchmark.policies import ExpertPolicy, ZeroPolicy
+    from wolfvla.benchmark.policies import ExpertPolicy, StandPolicy, ZeroPolicy
     from wolfvla.benchmark.protocol import evaluate, get_benchmark
-    from wolfvla.benchmark.references import DEFAULT_DIR
+    from wolfvla.benchmark.unseen import dataset_parameters
     from wolfvla.policy.clone.modeling_clone import train_clone
+    from wolfvla.task.references import DEFAULT_DIR
 
     config = get_benchmark(preset.benchmark)
     references = references_dir or DEFAULT_DIR
+    training = dataset_parameters(dataset)
     results = {}
-    for policy in (ExpertPolicy(), ZeroPolicy()):
-        results[policy.name] = evaluate(policy, config, out_dir / "eval" / policy.name, references, progress=True)
+    for policy in (ExpertPolicy(), StandPolicy(), ZeroPolicy()):
+        results[policy.name] = evaluate(policy, config, out_dir / "eval" / policy.name, references, progress=True,
+                                        workers=workers, training=training)
     for name, nominal_only in (("clone", False), ("clone_nominal_only", True)):
         policy = train_clone(dataset, replace(preset.clone, nominal_only=nominal_only),
                              out=out_dir / "eval" / name / "clone.pt", progress=True)
         policy.name = name
-        results[name] = {**evaluate(policy, config, out_dir / "eval" / name, references, progress=True),
+        results[name] = {**evaluate(policy, config, out_dir / "eval" / name, references, progress=True,
+                                    workers=workers, training=training),
                          "train_frames": policy.meta["frames"], "final_loss": round(policy.meta["final_loss"], 5)}
     return results
 
@@ -140,5 +147,5 @@ def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
     report["dataset"] = run_dataset_stage(preset, out_dir, workers)
     figure = dataset_snapshots(out_dir / "dataset", figures_dir / "fig1_snapshots.png")
     report["figures"] = [_relative(figure)]
-    report["benchmark"] = run_benchmark_stage(preset, out_dir / "dataset", out_dir, references_dir)
+    report["benchmark"] = run_benchmark_stage(preset, out_dir / "dataset", out_dir, references_dir, workers)
     return report

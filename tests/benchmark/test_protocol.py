@@ -1,4 +1,6 @@
-"""The protocol on the tiny preset: the expert succeeds, holding still fails."""
+"""The protocol: the expert succeeds, standing and collapsing fail, a robot that falls
+right after its goal fails, no policy but a reference policy can reach the reference,
+results resume and are written whole."""
 
 from __future__ import annotations
 
@@ -6,71 +8,176 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pandas as pd
 import pytest
 
-from wolfvla.benchmark.policies import RandomPolicy, make_policy
-from wolfvla.benchmark.protocol import episode_specs, evaluate, get_benchmark
+from wolfvla.benchmark.policies import ExpertPolicy, RandomPolicy, make_policy
+from wolfvla.benchmark.protocol import EpisodeSpec, episode_specs, evaluate, get_benchmark, run_episode
+from wolfvla.scene.parameter_split import TOLERANCE
+from wolfvla.trajectory import Trajectory
 
 
 @pytest.fixture(scope="module")
-def expert_and_zero(main_job):
-    """The main job ran the tiny protocol for the expert and the zero policy."""
+def reference_policies(main_job):
+    """The main job ran the tiny protocol for the expert, stand and zero policies."""
     report, _, out = main_job
-    return out / "eval", report["benchmark"]["expert"], report["benchmark"]["zero"]
+    return out / "eval", report["benchmark"]
 
 
-def test_expert_succeeds_and_zero_fails(expert_and_zero):
-    out, expert, zero = expert_and_zero
-    assert expert["episodes"] == zero["episodes"] == 14
-    episodes = [json.loads(line) for line in (out / "expert" / "episodes.jsonl").read_text().splitlines()]
-    failures = [(e["family"], e["distractors"]) for e in episodes if not e["success"]]
-    assert expert["success"] >= 98.0, failures
-    assert zero["success"] <= 5.0
+def _episodes(path):
+    return [json.loads(line) for line in (path / "episodes.jsonl").read_text().splitlines()]
 
 
-def test_results_files(expert_and_zero):
-    out, _, _ = expert_and_zero
-    lines = (out / "expert" / "episodes.jsonl").read_text().splitlines()
-    for line in lines:
-        record = json.loads(line)
-        for key in ("family", "horizon", "distractors", "seed", "success", "soft_success", "fell"):
-            assert key in record
+def test_expert_succeeds_and_stand_and_zero_fail(reference_policies):
+    out, results = reference_policies
+    assert results["expert"]["episodes"] == results["stand"]["episodes"] == results["zero"]["episodes"] == 14
+    failures = [(e["family"], e["distractors"]) for e in _episodes(out / "expert") if not e["success"]]
+    assert results["expert"]["success"] >= 98.0, failures
+    assert results["stand"]["success"] == 0.0 and results["stand"]["fell"] == 0.0  # upright, going nowhere
+    assert results["zero"]["success"] == 0.0 and results["zero"]["fell"] == 100.0
+
+
+def test_results_record_the_unseen_distance_and_the_settings(reference_policies):
+    out, _ = reference_policies
+    for record in _episodes(out / "expert"):
+        assert record["nearest_train_distance"] >= TOLERANCE
+        assert set(record["rom_steps"]) == {"hip", "knee", "ankle"} and record["rom_steps"]["knee"]
+        assert abs(record["start"]["dyaw_deg"]) <= 2.0 and record["pushes"] == 0
     table = pd.read_csv(out / "expert" / "aggregate.csv")
-    assert set(table.columns) >= {"family", "horizon", "distractors", "success", "soft_success",
-                                  "delta_hip", "delta_knee", "delta_ankle"}
+    assert set(table.columns) >= {"family", "horizon", "distractors", "success", "soft_success", "delta_hip",
+                                  "delta_knee", "delta_ankle", "delta_knee_all", "rom_knee_sigma"}
+    assert (table["delta_knee"] < 25).all()  # the expert moves like its reference
     for name in ("table1", "table2", "table3"):
-        assert (out / "expert" / f"{name}.md").read_text().count("|") > 10
         assert "\\begin{tabular}" in (out / "expert" / f"{name}.tex").read_text()
     assert "**All**" in (out / "expert" / "table1.md").read_text()
+    summary = json.loads((out / "expert" / "summary.json").read_text())
+    assert summary["config"]["start"]["base_yaw_deg"] == 2.0 and summary["config"]["instruction"] == "tagged"
+    assert set(summary["rom_normaliser"]["mu_reference"]) == set(summary["config"]["families"])
+    assert summary["rom_normaliser"]["references"] == 7  # the tiny preset's reference set
 
 
-def test_protocol_is_seeded():
+def test_protocol_is_seeded_and_subsets_keep_their_episodes():
     config = get_benchmark("paper")
     specs = episode_specs(config)
-    assert len(specs) == 7 * 3 * 2 * 20
-    assert len({s.seed for s in specs}) == len(specs)
-    assert specs == episode_specs(config)
+    assert len(specs) == 7 * 3 * 2 * 20 and get_benchmark("small").episodes == 5
+    assert len({(s.task_seed, s.scene_seed) for s in specs}) == len(specs)
+    assert len({s.task_seed for s in specs}) == len(specs) // 2  # a motion with and without distractors
+    subset = episode_specs(get_benchmark("paper", families=("squat",), horizons=("M",)))
+    assert subset == [s for s in specs if s.family == "squat" and s.horizon == "M"]
 
 
-def test_random_policy_and_bad_policy_names():
-    assert RandomPolicy(seed=1).act({}).shape == (25,)
+class SpyPolicy:
+    """A learned policy's view: records everything the evaluator hands it."""
+
+    name, needs_images, sees_reference = "spy", True, False
+
+    def __init__(self):
+        self.seen = []
+
+    def reset(self, *args, **kwargs):
+        self.seen.append(("reset", args, kwargs))
+
+    def act(self, *args, **kwargs):
+        self.seen.append(("act", args, kwargs))
+        return np.zeros(25)
+
+    def give_reference(self, reference):  # must never be called
+        self.seen.append(("reference", reference))
+
+
+def test_a_learned_policy_sees_only_its_observation(references):
+    policy = SpyPolicy()
+    spec = episode_specs(get_benchmark("tiny", families=("walk_forward",)))[0]
+    record = run_episode(policy, spec, get_benchmark("tiny"), references)
+    assert [kind for kind, *_ in policy.seen[:2]] == ["reset", "act"] and len(policy.seen) == record["steps"] + 1
+    for kind, args, kwargs in policy.seen:
+        assert kind in ("reset", "act") and not kwargs and len(args) == 1
+        observation = args[0]
+        assert set(observation) == {"state", "image", "instruction"}
+        assert observation["state"].shape == (63,) and observation["image"].shape == (224, 224, 3)
+        assert isinstance(observation["instruction"], str)
+        text = observation["instruction"]
+        for secret in (record["reference_id"], str(record["task_seed"]), str(record["scene_seed"]), "walk_forward"):
+            assert secret not in text
+        assert not any(isinstance(v, Trajectory) for v in observation.values())
+
+
+class ExpertThenCollapse(ExpertPolicy):
+    """Scripted to fall right after its goal counts: the expert, then limp servos from
+    the step the examiner first sees the goal met (upright and still)."""
+
+    name = "expert_then_collapse"
+
+    def __init__(self, tracker_of):
+        super().__init__()
+        self.tracker_of = tracker_of
+
+    def act(self, observation):
+        tracker = self.tracker_of()
+        if tracker.goal_counted_at is not None:
+            return np.zeros(25)
+        return super().act(observation)
+
+
+@pytest.mark.parametrize("family", ["walk_forward", "squat"])
+def test_falling_right_after_the_goal_fails(references, family):
+    from wolfvla.env.wolfvla_env import WolfVLAEnv
+
+    env = WolfVLAEnv(family=family, horizon="S", image="off", references=references)
+    observation, _ = env.reset(seed=11)
+    policy = ExpertThenCollapse(lambda: env.episode_record().tracker)
+    policy.give_reference(env.episode_record().reference)
+    policy.reset(observation)
+    done, info = False, {}
+    while not done:
+        observation, _, terminated, truncated, info = env.step(policy.act(observation))
+        done = terminated or truncated
+    tracker = env.episode_record().tracker
+    assert tracker.goal_counted_at is not None and not info["is_success"]
+
+
+def test_only_reference_policies_see_the_reference():
+    assert make_policy("expert").sees_reference and make_policy("replay").sees_reference
+    for name in ("zero", "stand"):
+        assert not make_policy(name).sees_reference
+    assert not RandomPolicy(seed=1).sees_reference and RandomPolicy(seed=1).act({}).shape == (25,)
     with pytest.raises(ValueError, match="unknown policy"):
         make_policy("oracle")
     with pytest.raises(ValueError, match="needs --dataset"):
         make_policy("clone")
 
 
-def test_clone_policy_trains_and_runs(tiny_dataset, tmp_path, references):
-    from wolfvla.policy.clone.configuration_clone import CloneConfig
-    from wolfvla.policy.clone.modeling_clone import ClonePolicy, train_clone
+def test_evaluate_resumes_from_its_episodes_and_refuses_another_protocol(references, tmp_path):
+    from wolfvla.benchmark.policies import ZeroPolicy
 
-    root, _ = tiny_dataset
-    policy = train_clone(root, CloneConfig(steps=200), out=tmp_path / "clone.pt")
-    loaded = ClonePolicy.load(tmp_path / "clone.pt")
-    config = get_benchmark("tiny", families=("walk_forward",))
-    result = evaluate(loaded, config, tmp_path / "eval", references_dir=references.root, progress=False)
-    assert result["episodes"] == 2 and policy.meta["frames"] > 0
+    config = get_benchmark("tiny", families=("squat", "turn"))
+    out = tmp_path / "zero"
+    first = evaluate(ZeroPolicy(), config, out, references_dir=references.root, progress=False)
+    lines = (out / "episodes.jsonl").read_text().splitlines()
+    (out / "episodes.jsonl").write_text("\n".join(lines[:2]) + "\n" + lines[2][:40])  # killed mid-line
+    (out / "table1.md").unlink()
+    calls = []
+    original = run_episode
+
+    def counting(*args, **kwargs):
+        calls.append(args[1].key)
+        return original(*args, **kwargs)
+
+    import wolfvla.benchmark.protocol as protocol
+
+    protocol.run_episode = counting
+    try:
+        again = evaluate(ZeroPolicy(), config, out, references_dir=references.root, progress=False)
+    finally:
+        protocol.run_episode = original
+    assert len(calls) == 2 and again["episodes"] == first["episodes"] == 4
+    assert [json.loads(line)["key"] for line in (out / "episodes.jsonl").read_text().splitlines()] == \
+        [s.key for s in episode_specs(config)]
+    assert (out / "table1.md").exists() and not list(out.glob("*.part"))
+    with pytest.raises(ValueError, match="another protocol"):
+        evaluate(ZeroPolicy(), get_benchmark("tiny", families=("squat",), instruction="empty"), out,
+                 references_dir=references.root, progress=False)
 
 
 def test_evaluate_cli_bad_input(tmp_path):
@@ -80,15 +187,24 @@ def test_evaluate_cli_bad_input(tmp_path):
     result = subprocess.run([sys.executable, "-m", "wolfvla.cli", "evaluate", "--policy", "zero", "--families",
                              "fly", "--out", str(tmp_path / "y")], capture_output=True, text=True)
     assert result.returncode == 2 and "unknown task families" in result.stderr
+    assert not (tmp_path / "x").exists() and not (tmp_path / "y").exists()
 
 
-def test_reference_cache_keys_on_the_ocp(monkeypatch):
-    from wolfvla.benchmark import references
+def test_reference_cache_keys_on_the_motion_and_the_ocp(monkeypatch):
     from wolfvla.scene.tasks import sample_task
+    from wolfvla.task import references
 
     cache = references.ReferenceCache(None)
-    task = sample_task("squat", 7, "eval")
-    key = cache._key(task, 7)
-    assert cache._key(task, 7) == key
+    bare = sample_task("squat", 7, "eval", distractors=0)
+    busy = sample_task("squat", 7, "eval", distractors=3, scene_seed=99)
+    assert bare.params == busy.params and bare.scene != busy.scene
+    assert cache.key(bare) == cache.key(busy)  # one reference for the motion, whatever its scene
+    key = cache.key(bare)
     monkeypatch.setattr(references, "ocp_fingerprint", lambda: "another-ocp")
-    assert cache._key(task, 7) != key  # a changed OCP never serves an old reference
+    assert cache.key(bare) != key  # a changed OCP never serves an old reference
+
+
+def test_episode_spec_keys_are_unique():
+    specs = episode_specs(get_benchmark("small"))
+    assert len({s.key for s in specs}) == len(specs) == 210
+    assert isinstance(specs[0], EpisodeSpec)

@@ -33,9 +33,9 @@ from wolfvla.robot import rh5_constants as rh5
 from wolfvla.robot.state import state_dim, state_observation
 from wolfvla.scene.mjcf import build_robot
 from wolfvla.scene.tasks import Task
-from wolfvla.sim.action import ACTION_DIM, targets_from_action
+from wolfvla.sim.action import ACTION_DIM
 from wolfvla.sim.render import EgoCamera
-from wolfvla.sim.world import World
+from wolfvla.sim.world import World, all_finite
 from wolfvla.task.pushes import Push, PushConfig, push_schedule
 from wolfvla.task.references import ReferenceCache, evaluation_task
 from wolfvla.task.start import StartPerturbation, perturbed_start
@@ -132,14 +132,14 @@ class WolfVLAEnv(gym.Env):
         action = np.asarray(action, dtype=float)
         if action.shape != (ACTION_DIM,):
             raise ValueError(f"an action is {ACTION_DIM} delta joint targets; got shape {action.shape}")
-        if not np.all(np.isfinite(action)):
+        if not all_finite(action):
             raise ValueError("the action contains NaN or infinite values")
-        episode = self._episode
-        self.world.push(rh5.TORSO_BODY, self._push_force())
-        q, _ = self.world.state()
-        self.world.step(targets_from_action(action, q[7:]))
+        episode, world = self._episode, self.world
+        if episode.pushes:  # else no force ever acts (each episode's World starts with none)
+            world.push(rh5.TORSO_BODY, self._push_force())
+        world.step(world.joint_positions() + action)  # targets_from_action, the action checked above
         self.steps += 1
-        q, v = self.world.state()
+        q, v = world.state()
         episode.q.append(q)
         tracker = episode.tracker
         tracker.update(q, v)

@@ -13,7 +13,7 @@ import re
 
 import numpy as np
 
-from wolfvla.instructions.tags import _TAG_RE
+from wolfvla.instructions.tags import _TAG_RE, find_tags
 from wolfvla.instructions.templates import height_value, render
 from wolfvla.scene.tasks import Task
 
@@ -41,13 +41,13 @@ EVAL_FRAMES: dict[str, list[str]] = {
     "stairs_up": ["{dist} ahead stands {a_obj}: proceed there and ascend to its top."],
     "stairs_up_down": ["{dist} ahead stands {a_obj}: ascend it and descend on the far side."],
     "turn": ["{a_obj} waits {dist} of where you face; pivot to look at it."],
-    "squat": ["Facing the {obj}, lower your body into a crouch and rise once more."],
+    "squat": ["Facing the {obj} {dist}, lower your body into a crouch and rise once more."],
     "walk_around": ["Somewhere {dist} lies {a_obj}: head over to it."],
 }
 EVAL_HEIGHT_FRAMES: dict[str, list[str]] = {
     "stairs_up": ["{dist} ahead stands {a_obj} with {height} steps: proceed there and ascend to its top."],
     "stairs_up_down": ["{dist} ahead stands {a_obj} with {height} steps: ascend it and descend on the far side."],
-    "squat": ["Facing the {obj}, lower your hips to {height} in a crouch and rise once more."],
+    "squat": ["Facing the {obj} {dist}, lower your hips to {height} in a crouch and rise once more."],
 }
 
 
@@ -84,6 +84,8 @@ def paraphrase(text: str, task: Task, rng: np.random.Generator, split: str = "tr
     if split == "eval" and rng.random() < 0.5:
         height = height_value(task)
         frames = EVAL_HEIGHT_FRAMES[task.family] if height is not None else EVAL_FRAMES[task.family]
+        if "DIST" not in find_tags(text):  # a template without a distance (squat): keep it without
+            frames = [f.replace(" {dist}", "") for f in frames]
         text = render(frames[int(rng.integers(len(frames)))], task, height)
         return text[0].upper() + text[1:] if not text.startswith("<") else text
     text = _substitute(text, SYNONYMS[split], rng, rate=0.7 if split == "eval" else 0.5)

@@ -11,17 +11,20 @@ Each family states a goal against the episode's OC reference:
   y extent, at its height), both soles on the top tread now; stairs_up_down: the same
   and then both soles on the floor past the stairs.
 
-A goal *counts* when it is met while the robot is still (base linear and angular
-speed and every joint speed below their bounds); the task is *solved* once the goal,
-having counted, keeps holding (within the tolerances, not fallen) for ``dwell_s``, or
-until the episode ends without a fall. A robot that meets the goal and then falls
-fails. Soft success (the paper's SSR) is the fraction of the stair levels reached.
+A goal *counts* when it is met while the robot is upright (base no more than
+``upright_drop_m`` below its standing height over the ground under it, torso tilt
+below ``upright_tilt_deg``) and still (base linear and angular speed and every joint
+speed below their bounds); the task is *solved* once the goal, having counted, keeps
+holding (within the tolerances, upright) for ``dwell_s``, or until the episode ends
+without a fall. A robot that meets the goal and then falls, or only starts to, fails.
+Soft success (the paper's SSR) is the fraction of the stair levels reached.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -30,7 +33,7 @@ from wolfvla.ocp.feasibility import terrain_from_dict
 from wolfvla.ocp.terrain import Staircase
 from wolfvla.robot import rh5_constants as rh5
 from wolfvla.robot.model import RobotModel
-from wolfvla.robot.state import wrap_angle, yaw_of
+from wolfvla.robot.state import yaw_of
 from wolfvla.sim.falls import FallCriteria
 from wolfvla.trajectory import Trajectory
 
@@ -47,6 +50,8 @@ class SuccessCriteria:
     sole_tol_m: float = 0.03
     squat_depth_fraction: float = 0.8
     stand_tol_m: float = 0.03
+    upright_drop_m: float = 0.10
+    upright_tilt_deg: float = 20.0
     dwell_s: float = 1.0
     falls: FallCriteria = field(default_factory=FallCriteria)
 
@@ -69,6 +74,17 @@ def stair_levels(stairs: Staircase, family: str) -> list[tuple[float, float, flo
     return levels
 
 
+class _Sole(NamedTuple):
+    """A sole's place in the world: its position and the first column of its rotation
+    (``r00``, ``r10``: what its heading needs), as floats."""
+
+    x: float
+    y: float
+    z: float
+    r00: float
+    r10: float
+
+
 def is_still(v: np.ndarray, criteria: SuccessCriteria) -> bool:
     """Base linear and angular speed and every joint speed below their bounds."""
     return bool(np.linalg.norm(v[:3]) < criteria.still_speed_m_s
@@ -88,6 +104,7 @@ class SuccessTracker:
         self.family = reference.family
         self.terrain = terrain_from_dict(reference.terrain)
         self.goal_mid = reference.feet_ref[-1, :, :2].mean(axis=0)
+        self._goal_xy = tuple(self.goal_mid.tolist())
         self.goal_yaw = float(np.arctan2(np.mean(np.sin(reference.feet_ref[-1, :, 3])),
                                          np.mean(np.cos(reference.feet_ref[-1, :, 3]))))
         self.start_z = float(reference.q[0, 2])
@@ -95,6 +112,11 @@ class SuccessTracker:
         self.levels = stair_levels(self.terrain, self.family) if isinstance(self.terrain, Staircase) else []
         self.dwell_steps = int(round(criteria.dwell_s / control_period_s))
         self.feet_ids = [self.model.getFrameId(rh5.FEET_SITES[f]) for f in ("left", "right")]
+        # the terrain's numbers, taken once (update runs every control step)
+        stairs = self.terrain if isinstance(self.terrain, Staircase) else None
+        self._blocks = stairs.blocks() if stairs is not None else []
+        self._half_width = stairs.width / 2 if stairs is not None else math.inf
+        self._center_y = stairs.center_y if stairs is not None else 0.0
         self.steps = 0
         self.reached = 0  # stair levels reached in order
         self.squatted = False
@@ -104,25 +126,55 @@ class SuccessTracker:
         self.holding_since: int | None = None  # start of the current hold, None when not holding
 
     # -- geometry ------------------------------------------------------------------------------
-    def _soles(self, q):
-        pin.framesForwardKinematics(self.model, self.data, q)
-        return [self.data.oMf[i] for i in self.feet_ids]
+    def _ground(self, x: float, y: float) -> float:
+        """``self.terrain.height`` at one point, with floats instead of arrays (the same
+        number: the height of the last level whose x extent holds the point, 0 beside the
+        stairs)."""
+        height = 0.0
+        for x0, x1, z in self._blocks:
+            if x0 <= x < x1:
+                height = z
+        return height if abs(y - self._center_y) <= self._half_width else 0.0
+
+    def _soles(self, q) -> list[_Sole]:
+        """The left and right sole from Pinocchio's forward kinematics (the two frames
+        only: their placements are those framesForwardKinematics gives)."""
+        pin.forwardKinematics(self.model, self.data, q)
+        soles = []
+        for i in self.feet_ids:
+            placement = pin.updateFramePlacement(self.model, self.data, i).homogeneous.tolist()
+            (r00, _, _, x), (r10, _, _, y), (_, _, _, z), _ = placement
+            soles.append(_Sole(x, y, z, r00, r10))
+        return soles
 
     def _on(self, soles, x0, x1, z) -> bool:
         tol = self.criteria.sole_tol_m
-        half_width = self.terrain.width / 2 if isinstance(self.terrain, Staircase) else math.inf
-        center_y = self.terrain.center_y if isinstance(self.terrain, Staircase) else 0.0
-        return all(x0 - 0.02 <= s.translation[0] <= x1 + 0.02 and abs(s.translation[1] - center_y) <= half_width
-                   and abs(s.translation[2] - z) < tol for s in soles)
+        return all(x0 - 0.02 <= s.x <= x1 + 0.02 and abs(s.y - self._center_y) <= self._half_width
+                   and abs(s.z - z) < tol for s in soles)
+
+    def _heading_error_deg(self, soles) -> float:
+        """How far the feet's heading (``heading_of_feet``) is from the goal's, wrapped
+        (``wrap_angle``), in degrees: the same formulas on floats, with math's functions
+        instead of numpy's (which may differ from them in the last bit)."""
+        left, right = soles
+        yaw_left, yaw_right = math.atan2(left.r10, left.r00), math.atan2(right.r10, right.r00)
+        yaw = math.atan2((math.sin(yaw_left) + math.sin(yaw_right)) / 2,
+                         (math.cos(yaw_left) + math.cos(yaw_right)) / 2)
+        error = yaw - self.goal_yaw
+        return abs(math.degrees(math.atan2(math.sin(error), math.cos(error))))
+
+    def _distance_to_goal(self, soles) -> float:
+        """How far the feet midpoint is from the goal's [m]."""
+        left, right = soles
+        goal_x, goal_y = self._goal_xy
+        return math.hypot((left.x + right.x) / 2 - goal_x, (left.y + right.y) / 2 - goal_y)
 
     def _goal(self, q, soles) -> bool:
         """Is the family's goal met at this instant (tolerances only, not stillness)?"""
         c = self.criteria
-        mid = np.mean([s.translation[:2] for s in soles], axis=0)
         if self.family in ("walk_forward", "side_walk", "walk_around", "turn"):
-            yaw = heading_of_feet([s.rotation for s in soles])
-            error = abs(math.degrees(wrap_angle(yaw - self.goal_yaw)))
-            return bool(error < c.yaw_tol_deg and np.linalg.norm(mid - self.goal_mid) < c.position_tol_m)
+            return bool(self._heading_error_deg(soles) < c.yaw_tol_deg
+                        and self._distance_to_goal(soles) < c.position_tol_m)
         if self.family == "squat":
             return self.squatted and abs(q[2] - self.start_z) < c.stand_tol_m
         if self.family in ("stairs_up", "stairs_up_down"):
@@ -136,8 +188,10 @@ class SuccessTracker:
         self.steps += 1
         if self.fell or self.succeeded:
             return self.succeeded
-        ground = float(self.terrain.height(np.array([q[0]]), np.array([q[1]]))[0])
-        if c.falls.fallen(q, ground):
+        base = q[:7].tolist()  # the free flyer's pose as floats, quicker to read than numpy's
+        ground = self._ground(base[0], base[1])
+        tilt = c.falls.tilt_deg(base)
+        if c.falls.fallen(base, ground, tilt):
             self.fell = True
             self.holding_since = None
             return False
@@ -147,7 +201,8 @@ class SuccessTracker:
         if self.family == "squat":
             depth = self.start_z - self.squat_z
             self.squatted = self.squatted or q[2] <= self.start_z - c.squat_depth_fraction * depth
-        goal = self._goal(q, soles)
+        upright = base[2] - ground >= self.start_z - c.upright_drop_m and tilt < c.upright_tilt_deg
+        goal = upright and self._goal(q, soles)
         if self.holding_since is None:
             if goal and is_still(v, c):
                 self.holding_since = self.steps

@@ -1,6 +1,7 @@
 """Gymnasium ids ``gym_wolfvla/<Task>-v0`` for LeRobot: WOLF-VLA observations renamed to
 LeRobot's conventions (``agent_pos``, ``pixels``), the instruction as ``task`` and
-``task_description``, success in ``info["is_success"]``."""
+``task_description``, success in ``info["is_success"]``, which is all ``info`` holds:
+the episode's family, seeds and reference stay inside the environment."""
 
 from __future__ import annotations
 

@@ -25,7 +25,9 @@ class WolfVLAEnvConfig(EnvConfig):
     fps: int = 33
     horizon: str | None = None
     distractors: bool = False
-    instruction_mode: str = "tagged"
+    instruction_mode: str = "tagged"  # tagged | paraphrased | stripped | empty
+    image: str = "on"  # on | off (a black frame)
+    state: str = "full"  # full (63: q, v) | proprio (59: no world position or heading)
     features: dict[str, PolicyFeature] = field(default_factory=lambda: {
         ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(25,)),
         "agent_pos": PolicyFeature(type=FeatureType.STATE, shape=(63,)),
@@ -37,6 +39,12 @@ class WolfVLAEnvConfig(EnvConfig):
         "pixels/ego": f"{OBS_IMAGES}.ego",
     })
 
+    def __post_init__(self):
+        if self.state not in ("full", "proprio"):
+            raise ValueError(f"unknown state mode {self.state!r}; use full or proprio")
+        self.features["agent_pos"] = PolicyFeature(type=FeatureType.STATE, shape=(63 if self.state == "full" else 59,))
+
     @property
     def gym_kwargs(self) -> dict:
-        return {"horizon": self.horizon, "distractors": self.distractors, "instruction_mode": self.instruction_mode}
+        return {"horizon": self.horizon, "distractors": self.distractors, "instruction_mode": self.instruction_mode,
+                "image": self.image, "state": self.state}

@@ -119,7 +119,10 @@ def train_clone(dataset: Path | str, config: CloneConfig = CloneConfig(), out: P
     x, y, table = load_pairs(dataset, config.nominal_only)
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
-    stats = {"x_mean": x.mean(0), "x_std": x.std(0) + 1e-6, "y_mean": y.mean(0), "y_std": y.std(0) + 1e-6}
+    # a feature constant in training (one plan's goal height, an absent family's flag) keeps
+    # unit scale: dividing by ~0 would turn a small difference at evaluation into a huge input
+    x_std = np.where(x.std(0) < 1e-3, 1.0, x.std(0)).astype(np.float32)
+    stats = {"x_mean": x.mean(0), "x_std": x_std, "y_mean": y.mean(0), "y_std": y.std(0) + 1e-6}
     xn = torch.from_numpy((x - stats["x_mean"]) / stats["x_std"])
     yn = torch.from_numpy((y - stats["y_mean"]) / stats["y_std"])
     net = _MLP(x.shape[1], y.shape[1], config.width, config.depth)
