@@ -32,6 +32,7 @@ from wolfvla.dataset.stats import ABBREVIATIONS
 from wolfvla.generate import generate
 from wolfvla.policy.clone.configuration_clone import CloneConfig
 from wolfvla.policy.clone.modeling_clone import ClonePolicy, train_clone
+from wolfvla.task.references import DEFAULT_DIR
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -44,6 +45,7 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--seed", type=int, default=0, help="seed of the clones' training")
     parser.add_argument("--out", type=Path, default=Path("data/benchmark/clone_feedback"))
+    parser.add_argument("--references", type=Path, default=DEFAULT_DIR, help="cache of the OC references")
     args = parser.parse_args()
     timing = {}
     dataset = args.out / "dataset"
@@ -51,13 +53,13 @@ def main() -> None:
         start = time.perf_counter()
         config = replace(get_preset("tiny").dataset, plans_per_family=args.plans, perturbed_per_plan=2,
                          horizon=args.horizon, repo_id="wolfvla/clone-probe")
-        summary = generate(config, dataset, workers=args.workers, resume=(dataset.with_name("dataset.staging")).exists())
+        summary = generate(config, dataset, workers=args.workers, resume=dataset.with_name("dataset.staging").exists())
         timing["generate_s"] = round(time.perf_counter() - start, 1)
         print(f"dataset: {summary['episodes']} episodes ({summary['plans']} plans), {summary['dataset_s']:.0f} s")
     training = dataset_parameters(dataset)  # unseen distance against this dataset's own plans
     bench = get_benchmark("tiny", horizons=(args.horizon,), episodes=args.episodes)
     results = {"expert": evaluate(ExpertPolicy(), bench, args.out / "expert", workers=args.workers,
-                                  training=training)}
+                                  training=training, references_dir=args.references)}
     for name, nominal_only in (("clone_dart", False), ("clone_nominal_only", True)):
         checkpoint = args.out / name / "clone.pt"
         start = time.perf_counter()
@@ -68,7 +70,8 @@ def main() -> None:
                                  progress=True)
         timing[f"{name}_train_s"] = round(time.perf_counter() - start, 1)
         policy.name = name
-        results[name] = evaluate(policy, bench, args.out / name, workers=args.workers, training=training)
+        results[name] = evaluate(policy, bench, args.out / name, workers=args.workers, training=training,
+                                 references_dir=args.references)
         results[name]["train_frames"] = policy.meta["frames"]
     episodes = {name: pd.read_json(args.out / name / "episodes.jsonl", lines=True) for name in results}
     rows = ["| task | " + " | ".join(f"{n} success %" for n in episodes) + " | "
