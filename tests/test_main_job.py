@@ -35,7 +35,7 @@ def test_ocp_dataset_and_figures(main_job):
 def test_benchmark_stage(main_job):
     report, _, out = main_job
     bench = report["benchmark"]
-    assert set(bench) == {"expert", "zero", "clone", "clone_nominal_only"}
-    assert bench["expert"]["success"] >= 98.0 and bench["zero"]["success"] <= 5.0
+    assert set(bench) == {"expert", "stand", "zero", "clone", "clone_nominal_only"}
+    assert bench["expert"]["success"] >= 98.0 and bench["stand"]["success"] == bench["zero"]["success"] == 0.0
     for name in bench:
         assert (out / "eval" / name / "table1.md").exists()

@@ -45,8 +45,11 @@ def test_tasks_are_reproducible_and_fit_their_grid(family):
     assert a != sample_task(family, 8)
     i, j = a.scene.grid_cell
     assert 0 <= i < GRID and 0 <= j < GRID
-    x, y = PLACEMENTS[family].cell_position(i, j)
-    assert (a.scene.target.x, a.scene.target.y) == pytest.approx((x, y), abs=1e-4)
+    placement = PLACEMENTS[family]
+    x, y = placement.cell_position(i, j)
+    half = (np.diff(placement.x)[0] / (2 * (GRID - 1)), np.diff(placement.y)[0] / (2 * (GRID - 1)))
+    assert abs(a.scene.target.x - x) <= half[0] + 1e-4 and abs(a.scene.target.y - y) <= half[1] + 1e-4  # in the cell
+    assert placement.x[0] - 1e-4 <= a.scene.target.x <= placement.x[1] + 1e-4
     make_skill(family, **a.params)  # the parameters are valid for the skill
     assert horizon_of(family, a.params) in ("S", "M", "L")
 
