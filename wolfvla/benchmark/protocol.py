@@ -27,6 +27,7 @@ import numpy as np
 from tqdm import tqdm
 
 from wolfvla.benchmark.metrics import ROM_METRICS, rom_normaliser, step_roms
+from wolfvla.files import write_text_atomically
 from wolfvla.ocp.skills import SKILLS
 from wolfvla.scene.tasks import HORIZONS
 from wolfvla.task.pushes import PushConfig
@@ -131,46 +132,39 @@ def episode_specs(config: BenchmarkConfig) -> list[EpisodeSpec]:
 
 
 # -- the reference set -------------------------------------------------------------------------
-def _reference_task(spec: EpisodeSpec, config: BenchmarkConfig, cache: ReferenceCache):
+def _reference_task(spec: EpisodeSpec, cache: ReferenceCache):
     return evaluation_task(spec.family, spec.task_seed, spec.horizon, spec.distractors, cache,
                            scene_seed=spec.scene_seed)
 
 
-def _solve(specs: list[EpisodeSpec], config: BenchmarkConfig, root: str) -> int:
+def _solve(spec: EpisodeSpec, root: str) -> None:
     import wolfvla  # noqa: F401  (thread settings in a fresh process)
 
-    cache = ReferenceCache(root)
-    for spec in specs:
-        _reference_task(spec, config, cache)
-    return len(specs)
+    _reference_task(spec, ReferenceCache(root))
 
 
-def solve_references(specs: list[EpisodeSpec], config: BenchmarkConfig, cache: ReferenceCache,
-                     workers: int = 1, progress: bool = True) -> None:
-    """Solve (once, into the cache) the reference of every distinct motion of ``specs``."""
+def solve_references(specs: list[EpisodeSpec], cache: ReferenceCache, workers: int = 1,
+                     progress: bool = True) -> None:
+    """Solve (once, into the cache) the reference of every distinct motion of ``specs``
+    whose first seed's reference is not on disk yet."""
+    from wolfvla.scene.tasks import sample_task
+
     motions = list({(s.family, s.horizon, s.index): s for s in specs}.values())  # one per motion
-    missing = [s for s in motions if not (cache.root and _cached(s, config, cache))]
+    missing = [s for s in motions
+               if not cache.has(sample_task(s.family, s.task_seed, "eval", distractors=0, horizon=s.horizon))]
     if not missing:
         return
     bar = tqdm(total=len(missing), desc="solving OC references", unit="motion", disable=not progress)
     if workers <= 1 or cache.root is None:
         for spec in missing:
-            _reference_task(spec, config, cache)
+            _reference_task(spec, cache)
             bar.update()
     else:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-            futures = [pool.submit(_solve, [spec], config, str(cache.root)) for spec in missing]
-            for future in as_completed(futures):
-                bar.update(future.result())
+            for future in as_completed([pool.submit(_solve, spec, str(cache.root)) for spec in missing]):
+                future.result()
+                bar.update()
     bar.close()
-
-
-def _cached(spec: EpisodeSpec, config: BenchmarkConfig, cache: ReferenceCache) -> bool:
-    from wolfvla.scene.tasks import sample_task
-
-    task = sample_task(spec.family, spec.task_seed, "eval", distractors=0, horizon=spec.horizon)
-    path = cache.path(task)
-    return path.exists() or path.with_suffix(".rejected").exists()
 
 
 def reference_normaliser(config: BenchmarkConfig, cache: ReferenceCache, workers: int = 1,
@@ -182,29 +176,25 @@ def reference_normaliser(config: BenchmarkConfig, cache: ReferenceCache, workers
     from wolfvla.ocp.synthesize import ocp_fingerprint
 
     preset = get_benchmark(config.preset)
-    specs = [s for s in episode_specs(replace(preset, distractors=(False,)))]
+    specs = episode_specs(replace(preset, distractors=(False,)))
     identity = {"preset": preset.preset, "seed": preset.seed, "episodes": preset.episodes,
                 "horizons": list(preset.horizons), "ocp": ocp_fingerprint()}
     name = hashlib.sha1(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:12]
     path = cache.root / f"rom-normaliser-{name}.json" if cache.root is not None else None
     if path is not None and path.exists():
         return json.loads(path.read_text())
-    solve_references(specs, preset, cache, workers, progress)
+    solve_references(specs, cache, workers, progress)
     robot = RobotModel.load()
     steps: dict[str, dict[str, list[float]]] = {}
-    ids = []
     for spec in specs:
-        _, reference, _ = _reference_task(spec, preset, cache)
+        _, reference, _ = _reference_task(spec, cache)
         family_steps = steps.setdefault(spec.family, {m: [] for m in ROM_METRICS})
         for m, values in step_roms(reference.q, robot, terrain_from_dict(reference.terrain)).items():
             family_steps[m] += values
-        ids.append(reference.id)
-    normaliser = {"identity": identity, "normaliser": rom_normaliser(steps), "references": len(ids),
+    normaliser = {"identity": identity, "normaliser": rom_normaliser(steps), "references": len(specs),
                   "mu_reference": {f: {m: float(np.mean(v[m])) for m in ROM_METRICS} for f, v in steps.items()}}
     if path is not None:
-        tmp = path.with_name(path.name + ".part")
-        tmp.write_text(json.dumps(normaliser, indent=1))
-        tmp.replace(path)
+        write_text_atomically(path, json.dumps(normaliser, indent=1))
     return normaliser
 
 
@@ -284,7 +274,7 @@ def evaluate(policy, config: BenchmarkConfig, out: Path | str, references_dir: P
     ``training``: parameters of the training tasks to measure each episode's unseen
     distance against (default: every task the preset's dataset generation may solve).
     """
-    from wolfvla.benchmark.results import aggregate, write_results
+    from wolfvla.benchmark.results import aggregate, min_unseen_distance, write_results
     from wolfvla.benchmark.unseen import cached_training_parameters
 
     out = Path(out)
@@ -303,8 +293,9 @@ def evaluate(policy, config: BenchmarkConfig, out: Path | str, references_dir: P
     specs = episode_specs(config)
     finished = {r["key"] for r in done}
     todo = [s for s in specs if s.key not in finished]
-    solve_references(todo, config, references, workers, progress)
-    records = [r for r in done if r["key"] in {s.key for s in specs}]
+    solve_references(todo, references, workers, progress)
+    wanted = {s.key for s in specs}
+    records = [r for r in done if r["key"] in wanted]
     with (out / "episodes.jsonl").open("w") as stream:  # rewritten whole: drops a cut-short line
         for record in records:
             stream.write(json.dumps(record) + "\n")
@@ -326,13 +317,14 @@ def evaluate(policy, config: BenchmarkConfig, out: Path | str, references_dir: P
     return {"policy": policy.name, "episodes": len(records),
             "success": round(100.0 * float(np.mean([r["success"] for r in records])), 1),
             "fell": round(100.0 * float(np.mean([r["fell"] for r in records])), 1),
-            "min_nearest_train_distance": min((r["nearest_train_distance"] for r in records
-                                               if r["nearest_train_distance"] is not None), default=None),
+            "min_nearest_train_distance": min_unseen_distance(records),
             "out": str(out)}
 
 
 def _episodes(policy, specs, config, references, workers, training):
-    """Batches of finished episode records (one batch per task cell)."""
+    """Batches of finished episode records: one episode at a time, cell by cell (family,
+    horizon, distractors), in this process; or, with ``workers`` processes, up to 5
+    episodes of a cell per job, as the jobs finish."""
     cells: dict[tuple, list[EpisodeSpec]] = {}
     for spec in specs:
         cells.setdefault((spec.family, spec.horizon, spec.distractors), []).append(spec)

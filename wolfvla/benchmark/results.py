@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from wolfvla.benchmark.metrics import ROM_METRICS, delta_rom, mu_sigma
+from wolfvla.files import write_text_atomically
 
 STAIRS = ("stairs_up", "stairs_up_down")
 
@@ -39,8 +40,7 @@ def aggregate(records: list[dict], normaliser: dict[str, float]) -> pd.DataFrame
                "success": 100.0 * np.mean([r["success"] for r in part]),
                "soft_success": 100.0 * np.mean(soft) if soft else np.nan,
                "fell": 100.0 * np.mean([r["fell"] for r in part]),
-               "min_nearest_train_distance": min((r["nearest_train_distance"] for r in part
-                                                  if r.get("nearest_train_distance") is not None), default=np.nan)}
+               "min_nearest_train_distance": min_unseen_distance(part, default=np.nan)}
         for m in ROM_METRICS:
             actual, reference = _pooled(won, "rom_steps", m), _pooled(won, "rom_reference_steps", m)
             row[f"delta_{m}"] = delta_rom(actual, reference, normaliser[m])
@@ -52,10 +52,10 @@ def aggregate(records: list[dict], normaliser: dict[str, float]) -> pd.DataFrame
     return pd.DataFrame(rows)
 
 
-def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text)
-    tmp.replace(path)
+def min_unseen_distance(records: list[dict], default=None):
+    """The smallest recorded distance to a training task (``default`` when none was)."""
+    return min((r["nearest_train_distance"] for r in records if r.get("nearest_train_distance") is not None),
+               default=default)
 
 
 def write_results(records: list[dict], table: pd.DataFrame, out: Path, policy: str, config: dict,
@@ -63,18 +63,16 @@ def write_results(records: list[dict], table: pd.DataFrame, out: Path, policy: s
     from wolfvla.reports.tables import table1, table_success
 
     out = Path(out)
-    _write(out / "aggregate.csv", table.to_csv(index=False))
+    write_text_atomically(out / "aggregate.csv", table.to_csv(index=False))
     for name, (markdown, latex) in {
         "table1": table1(table, policy),
         "table3": table_success(table, policy, per_task=True),
         "table2": table_success(table, policy, per_task=False),
     }.items():
-        _write(out / f"{name}.md", markdown + "\n")
-        _write(out / f"{name}.tex", latex + "\n")
+        write_text_atomically(out / f"{name}.md", markdown + "\n")
+        write_text_atomically(out / f"{name}.tex", latex + "\n")
     summary = {"policy": policy, "config": config, "episodes": len(records),
                "success": float(np.mean([r["success"] for r in records])) * 100 if records else None,
                "rom_normaliser": normaliser,
-               "unseen": {"min_nearest_train_distance": min((r["nearest_train_distance"] for r in records
-                                                             if r.get("nearest_train_distance") is not None),
-                                                            default=None)}}
-    _write(out / "summary.json", json.dumps(summary, indent=1, default=str))
+               "unseen": {"min_nearest_train_distance": min_unseen_distance(records)}}
+    write_text_atomically(out / "summary.json", json.dumps(summary, indent=1, default=str))

@@ -14,6 +14,7 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
+from wolfvla.files import write_text_atomically
 from wolfvla.scene.parameter_split import TOLERANCE, nearest_distance
 
 
@@ -42,10 +43,7 @@ def cached_training_parameters(dataset_config, folder: Path | str | None) -> dic
     if path.exists():
         return json.loads(path.read_text())
     params = training_parameters(dataset_config)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(json.dumps(params))
-    tmp.replace(path)
+    write_text_atomically(path, json.dumps(params))
     return params
 
 

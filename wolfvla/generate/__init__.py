@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from wolfvla.files import write_text_atomically
 from wolfvla.ocp.skills import SKILLS
 from wolfvla.ocp.synthesize import ocp_fingerprint
 
@@ -140,10 +141,7 @@ class Staging:
         return self.root / "trajectories" / f"{family}-{slot:06d}.npz"
 
     def write_json(self, path: Path, data: dict) -> None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".part")
-        tmp.write_text(json.dumps(data, default=_plain))
-        os.replace(tmp, path)
+        write_text_atomically(path, json.dumps(data, default=_plain))
 
     def write_episode(self, key: str, arrays: dict, meta: dict) -> None:
         path = self.episode_path(key)

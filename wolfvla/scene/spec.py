@@ -6,6 +6,7 @@ import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from wolfvla.files import write_text_atomically
 from wolfvla.ocp.terrain import Staircase
 from wolfvla.scene.objects import STAIR_TYPES, SceneObject
 from wolfvla.scene.splits import check_split
@@ -54,12 +55,7 @@ class SceneSpec:
             raise ValueError(f"not a scene spec: {exc}") from None
 
     def save(self, path: Path | str) -> Path:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".part")
-        tmp.write_text(json.dumps(self.to_dict(), indent=1))
-        tmp.replace(path)
-        return path
+        return write_text_atomically(path, json.dumps(self.to_dict(), indent=1))
 
     @classmethod
     def load(cls, path: Path | str) -> "SceneSpec":

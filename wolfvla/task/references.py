@@ -37,6 +37,11 @@ class ReferenceCache:
     def path(self, task: Task) -> Path | None:
         return self.root / f"{self.key(task)}.npz" if self.root is not None else None
 
+    def has(self, task: Task) -> bool:
+        """Is the task's reference on disk (solved, or rejected by the OCP)?"""
+        path = self.path(task)
+        return path is not None and (path.exists() or path.with_suffix(".rejected").exists())
+
     def get(self, task: Task, seed: int) -> Trajectory | None:
         key = self.key(task)
         if key in self.memory:

@@ -1,0 +1,17 @@
+"""Writing files so that a reader never sees half of one: to a temporary name beside it,
+then renamed over it (atomic on one file system)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+
+def write_text_atomically(path: Path | str, text: str) -> Path:
+    """Write ``text`` to ``path`` via ``path.part``; creates the parent folder."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+    return path
