@@ -48,12 +48,13 @@ fi
 
 # -- 3. the package ------------------------------------------------------------------
 stamp=.venv/.wolfvla-setup-stamp
-wanted=$(cat pyproject.toml plugins/lerobot_env_wolfvla/pyproject.toml scripts/setup.sh | sha256sum | cut -d' ' -f1)
+wanted=$(cat pyproject.toml plugins/lerobot_*/pyproject.toml scripts/setup.sh | sha256sum | cut -d' ' -f1)
 if [ "$(cat "$stamp" 2>/dev/null)" != "$wanted" ]; then
     say "installing wolfvla and its dependencies into .venv (first time: a few minutes)"
     .venv/bin/python -m pip install -q --upgrade pip
     .venv/bin/python -m pip install -q -e ".[dev,ray]"
     .venv/bin/python -m pip install -q --no-deps -e plugins/lerobot_env_wolfvla  # lerobot-eval plugin
+    .venv/bin/python -m pip install -q --no-deps -e plugins/lerobot_policy_wolfvla  # policy type wolfvla
     echo "$wanted" > "$stamp"
 fi
 say "ready: $(.venv/bin/python --version), wolfvla $(.venv/bin/python -c 'import wolfvla; print(wolfvla.__version__)')"

@@ -71,3 +71,11 @@ def tiny_dataset(main_job):
     """The tiny preset's dataset (from the main job) and its generation summary."""
     report, _, out = main_job
     return out / "dataset", report["dataset"]
+
+
+@pytest.fixture(scope="session")
+def tiny_vla(main_job):
+    """The main job's tiny WOLF-VLA: its dataset, feature cache, training run and results."""
+    report, _, out = main_job
+    return {"dataset": out / "dataset", "cache": out / "cache", "run": out / "vla",
+            "eval": out / "eval" / "wolfvla", "report": report["benchmark"]["wolfvla"]}

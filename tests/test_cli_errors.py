@@ -172,3 +172,33 @@ def test_evaluate_refuses_bad_checkpoint_and_out(tmp_path, capsys):
     code = main(["evaluate", "--policy", "zero", "--out", str(taken)])
     _assert_usage_error(code, capsys.readouterr().err, "evaluate", "--out", str(taken), "not a folder")
     assert taken.read_text() == "keep me"
+
+
+def test_evaluate_refuses_a_policy_that_is_neither_built_in_nor_a_checkpoint(tmp_path, capsys):
+    out = tmp_path / "eval"
+    code = main(["evaluate", "--policy", str(tmp_path / "nowhere"), "--out", str(out)])
+    _assert_usage_error(code, capsys.readouterr().err, "evaluate", "nowhere", "built-in")
+    folder = tmp_path / "not_a_checkpoint"
+    folder.mkdir()
+    code = main(["evaluate", "--policy", str(folder), "--out", str(out)])
+    _assert_usage_error(code, capsys.readouterr().err, "evaluate", "not a LeRobot checkpoint")
+    assert not out.exists()
+
+
+def test_train_refuses_bad_input_before_any_work(tmp_path, capsys):
+    out = tmp_path / "run"
+    code = main(["train", "--dataset", str(tmp_path / "missing"), "--out", str(out)])
+    _assert_usage_error(code, capsys.readouterr().err, "train", "missing", "not a dataset")
+    code = main(["train", "--dataset", str(tmp_path), "--out", str(out), "--set", "nonsense"])
+    _assert_usage_error(code, capsys.readouterr().err, "train", "not a dataset")
+    assert not out.exists()
+
+
+def test_train_refuses_unknown_settings_and_a_finished_run(tiny_vla, tmp_path, capsys):
+    out = tmp_path / "run"
+    code = main(["train", "--dataset", str(tiny_vla["dataset"]), "--out", str(out), "--set", "widht=3"])
+    _assert_usage_error(code, capsys.readouterr().err, "train", "widht")
+    code = main(["train", "--dataset", str(tiny_vla["dataset"]), "--out", str(tiny_vla["run"]),
+                 "--cache", str(tiny_vla["cache"])])
+    _assert_usage_error(code, capsys.readouterr().err, "train", "resume")
+    assert not out.exists()

@@ -22,6 +22,9 @@ def _imported_after(module: str) -> set[str]:
     ("wolfvla.task.references", ("wolfvla.benchmark", "wolfvla.env.wolfvla_env")),
     ("wolfvla.dataset.writer", ("wolfvla.generate", "wolfvla.benchmark", "wolfvla.env.wolfvla_env")),
     ("wolfvla.policy.clone.modeling_clone", ("wolfvla.benchmark", "wolfvla.task", "wolfvla.env.wolfvla_env")),
+    ("wolfvla.policy.vla.modeling_wolfvla", ("wolfvla.benchmark", "wolfvla.task", "wolfvla.env.wolfvla_env")),
+    ("wolfvla.policy.vla.train", ("wolfvla.benchmark", "wolfvla.task", "wolfvla.env.wolfvla_env")),
+    ("wolfvla.dataset.frames", ("wolfvla.generate", "wolfvla.benchmark", "wolfvla.policy")),
 ])
 def test_lower_layers_do_not_import_upper_ones(module, forbidden):
     """(``import wolfvla`` registers the gymnasium ids: ``wolfvla.env.registration``

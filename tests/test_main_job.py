@@ -35,7 +35,36 @@ def test_ocp_dataset_and_figures(main_job):
 def test_benchmark_stage(main_job):
     report, _, out = main_job
     bench = report["benchmark"]
-    assert set(bench) == {"expert", "stand", "zero", "clone", "clone_nominal_only"}
+    assert set(bench) == {"expert", "stand", "zero", "clone", "clone_nominal_only", "wolfvla"}
     assert bench["expert"]["success"] >= 98.0 and bench["stand"]["success"] == bench["zero"]["success"] == 0.0
     for name in bench:
         assert (out / "eval" / name / "table1.md").exists()
+
+
+def test_tiny_vla_trains_selects_and_is_evaluated(tiny_vla):
+    """The whole path: cache -> training -> validation choice -> LeRobot loading -> protocol."""
+    import json
+
+    from lerobot.policies.factory import get_policy_class
+
+    from wolfvla.benchmark.protocol import get_benchmark
+    from wolfvla.config import get_preset
+
+    vla, run = tiny_vla["report"], tiny_vla["run"]
+    steps = get_preset("tiny").vla.steps
+    assert vla["steps"] == steps and vla["episodes"] == len(get_benchmark("tiny").families) * 2
+    assert 0.0 <= vla["success"] <= 100.0 and vla["min_nearest_train_distance"] >= 0.5
+    config = json.loads((run / "checkpoints" / "last" / "pretrained_model" / "config.json").read_text())
+    assert config["type"] == "wolfvla" and config["chunk_size"] == 16 and config["n_action_steps"] == 1
+    # LeRobot's own loading takes the checkpoint
+    policy = get_policy_class("wolfvla").from_pretrained(run / "checkpoints" / "last" / "pretrained_model")
+    assert policy.config.num_inference_steps == 4
+    validation = json.loads((run / "validation.json").read_text())
+    assert validation["protocol"]["split"] == "validation"
+    assert [r["step"] for r in validation["checkpoints"]] == [steps // 2, steps]
+    assert (run / "checkpoints" / "best").resolve().name == f"{vla['chosen_step']:06d}"
+    records = [json.loads(line) for line in (tiny_vla["eval"] / "episodes.jsonl").read_text().splitlines()]
+    assert {r["policy"] for r in records} == {"wolfvla"} and len(records) == vla["episodes"]
+    lines = (run / "train_log.csv").read_text().splitlines()
+    assert lines[0].startswith("step,loss") and len(lines) == 1 + steps // get_preset("tiny").vla.log_every
+    assert (run / "loss.png").exists()

@@ -121,6 +121,18 @@ def _cmd_calibrate_noise(args) -> int:
 def _check_evaluate_paths(args) -> None:
     """UsageError for evaluate's paths before any work: a checkpoint that is missing or
     does not load, an --out that is an existing file."""
+    from wolfvla.benchmark.policies import BUILT_IN
+
+    if args.policy not in BUILT_IN:
+        from wolfvla.benchmark.lerobot_policy import checkpoint_type
+
+        if not Path(args.policy).exists():
+            raise UsageError(f"--policy {args.policy}: neither a built-in policy ({', '.join(BUILT_IN)}) "
+                             "nor a LeRobot checkpoint folder")
+        try:
+            checkpoint_type(args.policy)
+        except ValueError as exc:
+            raise UsageError(f"--policy {exc}") from None
     if args.checkpoint:
         checkpoint = Path(args.checkpoint)
         if not checkpoint.is_file():
@@ -145,6 +157,7 @@ def _benchmark_config(args):
     from wolfvla.task.start import NO_PERTURBATION
 
     overrides = {"episodes": args.episodes, "families": tuple(args.families) if args.families else None,
+                 "horizons": tuple(args.horizons) if args.horizons else None, "split": args.split,
                  "instruction": args.instruction, "image": args.image, "state": args.state}
     if args.push:
         overrides["push"] = PushConfig(count=args.push, force_n=args.push_force)
@@ -155,7 +168,7 @@ def _benchmark_config(args):
 
 def _cmd_evaluate(args) -> int:
     _check_evaluate_paths(args)
-    from wolfvla.benchmark.policies import make_policy
+    from wolfvla.benchmark.policies import BUILT_IN, make_policy
     from wolfvla.benchmark.protocol import evaluate
     from wolfvla.task.references import DEFAULT_DIR
 
@@ -175,6 +188,8 @@ def _cmd_evaluate(args) -> int:
 
         kwargs = {"config": CloneConfig(nominal_only=args.nominal_only),
                   "out": Path(args.out) / "clone.pt", "progress": True}
+    if args.policy not in BUILT_IN:
+        kwargs = {"threads": 1 if args.workers > 1 else None}
     policy = make_policy(args.policy, dataset=args.dataset, checkpoint=args.checkpoint, **kwargs)
     training = None
     if args.dataset:
@@ -188,6 +203,78 @@ def _cmd_evaluate(args) -> int:
         raise UsageError(str(exc)) from None
     print((Path(args.out) / "table1.md").read_text(), file=sys.stderr)
     print(json.dumps(summary))
+    return 0
+
+
+def _parse_settings(pairs: list[str]) -> dict:
+    """``key=value`` pairs; values are read as JSON where they parse (numbers, true, null)."""
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--set {pair!r}: expected key=value")
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key] = value
+        if isinstance(out[key], list):
+            out[key] = tuple(out[key])
+    return out
+
+
+def _cmd_train(args) -> int:
+    from wolfvla.config import get_preset
+
+    preset = get_preset(args.preset)
+    dataset, out = Path(args.dataset), Path(args.out)
+    if not (dataset / "meta" / "info.json").exists():
+        raise UsageError(f"--dataset {dataset} is not a dataset (no meta/info.json)")
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} exists and is not a folder")
+    overrides = _parse_settings(args.set or [])
+    if args.policy == "clone":
+        from dataclasses import replace
+
+        from wolfvla.policy.clone.modeling_clone import train_clone
+
+        try:
+            config = replace(preset.clone, nominal_only=args.nominal_only, **overrides)
+        except TypeError as exc:
+            raise UsageError(f"--set: {exc}") from None
+        policy = train_clone(dataset, config, out=out / "clone.pt", progress=True)
+        print(json.dumps({"checkpoint": str(out / "clone.pt"), **policy.meta}))
+        return 0
+    from wolfvla.policy.vla.train import TrainSettings, train_vla
+
+    try:
+        settings = TrainSettings(steps=args.steps or preset.vla.steps, save_every=args.save_every or preset.vla.save_every,
+                                 log_every=preset.vla.log_every, seed=args.seed, nominal_only=args.nominal_only,
+                                 plans_per_family=args.plans_per_family, image=args.image == "on",
+                                 state=args.state,
+                                 batch_size=args.batch_size)
+        overrides = {**dict(preset.vla.overrides), **overrides}
+        checkpoint = train_vla(dataset, out, settings, overrides, resume=args.resume, cache_dir=args.cache)
+    except (ValueError, FileExistsError) as exc:
+        raise UsageError(str(exc)) from None
+    print(json.dumps({"checkpoint": str(checkpoint)}))
+    return 0
+
+
+def _cmd_select_checkpoint(args) -> int:
+    from wolfvla.benchmark.selection import select_checkpoint
+
+    if args.episodes < 1 or args.workers < 1:
+        raise UsageError("--episodes and --workers must be at least 1")
+    try:
+        result = select_checkpoint(args.run, args.preset, args.episodes, tuple(args.horizons), args.workers,
+                                   args.references, families=tuple(args.families) if args.families else None,
+                                   distractors=(False,) if args.no_distractors else (False, True))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    for row in result["checkpoints"]:
+        print(f"step {row['step']:>7}: success {row['success']:5.1f}%  fell {row['fell']:5.1f}%  "
+              f"({row['episodes']} validation episodes)", file=sys.stderr)
+    print(json.dumps(result["best"]))
     return 0
 
 
@@ -332,7 +419,9 @@ def build_parser() -> argparse.ArgumentParser:
                                           "evaluation split; writes episodes.jsonl, aggregate.csv, tables.")
     from wolfvla.benchmark.policies import BUILT_IN
 
-    evaluate.add_argument("--policy", required=True, choices=list(BUILT_IN))
+    evaluate.add_argument("--policy", required=True, metavar="NAME|PATH",
+                          help=f"a built-in policy ({', '.join(BUILT_IN)}) or any LeRobot checkpoint folder "
+                               "(pretrained_model/, or a training run's --out: its last checkpoint)")
     evaluate.add_argument("--dataset", help="dataset to clone from (--policy clone); also the training tasks "
                                             "each episode's unseen distance is measured against")
     evaluate.add_argument("--checkpoint", help="a saved clone policy (clone.pt)")
@@ -341,6 +430,9 @@ def build_parser() -> argparse.ArgumentParser:
                           help="protocol: tiny 14 episodes, small 210, paper 840")
     evaluate.add_argument("--episodes", type=int, help="rollouts per task and setting (paper: 20)")
     evaluate.add_argument("--families", nargs="+", metavar="FAMILY")
+    evaluate.add_argument("--horizons", nargs="+", choices=["S", "M", "L"], help="a subset of the horizons")
+    evaluate.add_argument("--split", choices=["eval", "validation"],
+                          help="eval (default: the exam) or validation (unseen plans of the training region)")
     evaluate.add_argument("--instruction", choices=["tagged", "paraphrased", "stripped", "empty"],
                           help="language ablation (default tagged)")
     evaluate.add_argument("--image", choices=["on", "off"], help="off: a black ego frame (default on)")
@@ -356,6 +448,39 @@ def build_parser() -> argparse.ArgumentParser:
                                                               "(default data/benchmark/references)")
     evaluate.add_argument("--out", required=True, metavar="DIR")
     evaluate.set_defaults(func=_cmd_evaluate)
+    train = sub.add_parser("train", help="train a policy on a dataset (LeRobot checkpoint layout)",
+                           description="WOLF-VLA by the paper's recipe from the encoders' feature cache, or the "
+                                       "clone baseline. Checkpoints under OUT/checkpoints/<step>/pretrained_model.")
+    train.add_argument("--policy", default="wolfvla", choices=["wolfvla", "clone"])
+    train.add_argument("--preset", default="tiny", choices=sorted(PRESETS), help="sets the training steps")
+    train.add_argument("--dataset", required=True, metavar="DIR")
+    train.add_argument("--out", required=True, metavar="DIR")
+    train.add_argument("--resume", action="store_true", help="continue a killed run from its last checkpoint")
+    train.add_argument("--set", nargs="*", metavar="KEY=VALUE",
+                       help="policy settings, e.g. head=regression num_inference_steps=10 numeric_tags=true")
+    train.add_argument("--steps", type=int, help="optimiser steps (default: the preset's)")
+    train.add_argument("--save-every", type=int, help="checkpoint period in steps (default: the preset's)")
+    train.add_argument("--batch-size", type=int, default=32)
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--nominal-only", action="store_true", help="train on the nominal rollouts only (no DART)")
+    train.add_argument("--plans-per-family", type=int, help="train on this many plans per family (data scaling)")
+    train.add_argument("--image", choices=["on", "off"], default="on", help="off: no camera input (w/o vision)")
+    train.add_argument("--state", choices=["full", "proprio"], default="full",
+                       help="proprio: the policy observes no world position or heading")
+    train.add_argument("--cache", metavar="DIR", help="feature cache folder (default data/cache/vla_features)")
+    train.set_defaults(func=_cmd_train)
+    select = sub.add_parser("select-checkpoint", help="choose a run's checkpoint on validation tasks",
+                            description="Roll out every checkpoint of a training run on the validation split "
+                                        "(unseen plans of the training region) and link checkpoints/best.")
+    select.add_argument("run", metavar="RUN", help="a training run's --out folder")
+    select.add_argument("--preset", default="tiny", choices=["tiny", "small", "paper"])
+    select.add_argument("--episodes", type=int, default=1, help="rollouts per family, horizon and setting")
+    select.add_argument("--horizons", nargs="+", default=["S"], choices=["S", "M", "L"])
+    select.add_argument("--families", nargs="+", metavar="FAMILY", help="default: every family")
+    select.add_argument("--no-distractors", action="store_true", help="validate on scenes without distractors")
+    select.add_argument("--workers", type=int, default=1)
+    select.add_argument("--references", default=None)
+    select.set_defaults(func=_cmd_select_checkpoint)
     preview = sub.add_parser("preview", help="show a trajectory in meshcat (or export it as HTML)")
     preview.add_argument("trajectory", metavar="TRAJ.npz")
     preview.add_argument("--html", metavar="OUT.html", help="write a self-contained HTML animation and exit")

@@ -31,6 +31,21 @@ class StandConfig:
 
 
 @dataclass(frozen=True)
+class VLAPreset:
+    """How long WOLF-VLA trains on a preset (the settings of ``wolfvla train``).
+
+    steps: optimiser steps at batch 32; save_every: checkpoint period (validation picks
+    among them); overrides: WolfVLAConfig fields changed from their defaults.
+    """
+
+    steps: int = 30_000
+    save_every: int = 5_000
+    log_every: int = 50
+    overrides: tuple[tuple[str, object], ...] = ()
+    validation_families: tuple[str, ...] | None = None  # None: every family
+
+
+@dataclass(frozen=True)
 class Preset:
     """Everything the main job needs, one field per pipeline stage."""
 
@@ -39,17 +54,20 @@ class Preset:
     dataset: DatasetConfig = field(default_factory=DatasetConfig)
     benchmark: str = "tiny"  # wolfvla.benchmark.protocol.BENCHMARK_PRESETS
     clone: CloneConfig = field(default_factory=CloneConfig)
+    vla: VLAPreset = field(default_factory=VLAPreset)
 
 
 PRESETS: dict[str, Preset] = {
     # minutes on 2 cores: one plan per family (a nominal and two perturbed rollouts), short horizons
     "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0),
                    dataset=DatasetConfig(plans_per_family=1, perturbed_per_plan=2, horizon="S",
-                                         repo_id="wolfvla/tiny")),
+                                         repo_id="wolfvla/tiny"),
+                   vla=VLAPreset(steps=300, save_every=150, log_every=25, validation_families=("squat",))),
     # hours on a CPU: 20 plans per family, two perturbed rollouts each (420 episodes)
     "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=20, perturbed_per_plan=2, chunk_size=5,
-                                          repo_id="wolfvla/small"), benchmark="small"),
+                                          repo_id="wolfvla/small"), benchmark="small",
+                    vla=VLAPreset(steps=30_000, save_every=5_000, overrides=(("optimizer_lr", 3e-4),))),
     # paper scale, for a cluster (--backend ray): about 15,400 episodes
     "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=1100, perturbed_per_plan=1, chunk_size=10,

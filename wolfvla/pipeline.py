@@ -133,6 +133,38 @@ def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references
     return results
 
 
+def run_vla_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: Path | None,
+                  workers: int = 1) -> dict:
+    """WOLF-VLA trained by the paper's recipe for the preset's steps (from the encoders'
+    feature cache, built once), its checkpoint chosen on validation tasks, evaluated on
+    the preset's protocol through LeRobot's loading of the checkpoint."""
+    import shutil
+    import time
+
+    from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
+    from wolfvla.benchmark.protocol import evaluate, get_benchmark
+    from wolfvla.benchmark.selection import select_checkpoint
+    from wolfvla.benchmark.unseen import dataset_parameters
+    from wolfvla.policy.vla.train import TrainSettings, train_vla
+    from wolfvla.task.references import DEFAULT_DIR
+
+    run, references = out_dir / "vla", references_dir or DEFAULT_DIR
+    settings = TrainSettings(steps=preset.vla.steps, save_every=preset.vla.save_every,
+                             log_every=preset.vla.log_every, cache_workers=workers)
+    started = time.perf_counter()
+    shutil.rmtree(run, ignore_errors=True)
+    train_vla(dataset, run, settings, dict(preset.vla.overrides), cache_dir=out_dir / "cache")
+    trained = time.perf_counter()
+    selection = select_checkpoint(run, preset.benchmark, workers=workers, references_dir=references,
+                                  families=preset.vla.validation_families)
+    policy = LeRobotCheckpointPolicy(run, threads=1 if workers > 1 else None)
+    result = evaluate(policy, get_benchmark(preset.benchmark), out_dir / "eval" / "wolfvla", references,
+                      progress=True, workers=workers, training=dataset_parameters(dataset))
+    return {**result, "steps": settings.steps, "train_wall_s": round(trained - started, 1),
+            "chosen_step": selection["best"]["step"], "validation_success": selection["best"]["success"],
+            "checkpoint": _relative(policy.path), "cache": _relative(out_dir / "cache")}
+
+
 def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
                  out_dir: Path | None = None, workers: int | None = None,
                  references_dir: Path | None = None) -> dict:
@@ -148,4 +180,5 @@ def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
     figure = dataset_snapshots(out_dir / "dataset", figures_dir / "fig1_snapshots.png")
     report["figures"] = [_relative(figure)]
     report["benchmark"] = run_benchmark_stage(preset, out_dir / "dataset", out_dir, references_dir, workers)
+    report["benchmark"]["wolfvla"] = run_vla_stage(preset, out_dir / "dataset", out_dir, references_dir, workers)
     return report

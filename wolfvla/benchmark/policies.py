@@ -143,7 +143,8 @@ BUILT_IN = ("expert", "replay", "zero", "stand", "random", "clone")
 
 
 def make_policy(name: str, dataset: str | None = None, checkpoint: str | None = None, **kwargs) -> Policy:
-    """A built-in policy by name, or a trained checkpoint (``clone``)."""
+    """A built-in policy by name, a trained clone (``checkpoint``), or any LeRobot checkpoint
+    folder given as ``name`` (wolfvla, act, diffusion, ...)."""
     simple = {"expert": ExpertPolicy, "replay": ReplayPolicy, "zero": ZeroPolicy, "stand": StandPolicy}
     if name in simple:
         return simple[name]()
@@ -157,4 +158,10 @@ def make_policy(name: str, dataset: str | None = None, checkpoint: str | None = 
         if not dataset:
             raise ValueError("the clone policy needs --dataset DIR (to train on) or --checkpoint PATH")
         return train_clone(dataset, **kwargs)
-    raise ValueError(f"unknown policy {name!r}; built in: {', '.join(BUILT_IN)}")
+    from pathlib import Path
+
+    if Path(name).exists():
+        from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
+
+        return LeRobotCheckpointPolicy(name, **kwargs)
+    raise ValueError(f"unknown policy {name!r}; built in: {', '.join(BUILT_IN)}, or a LeRobot checkpoint folder")

@@ -38,6 +38,11 @@ from wolfvla.task.success import SuccessCriteria
 INSTRUCTIONS = ("tagged", "paraphrased", "stripped", "empty")
 IMAGES = ("on", "off")
 STATES = ("full", "proprio")
+# validation: unseen plans of the *training* region of the motion split (and the training
+# object-colour pairs), from seeds apart from the evaluation ones; checkpoints are chosen
+# on it, so that no choice ever reads an evaluation task
+SPLITS = {"eval": "eval", "validation": "train"}
+VALIDATION_SEED_OFFSET = 7_000_000
 
 
 @dataclass(frozen=True)
@@ -54,6 +59,8 @@ class BenchmarkConfig:
         would know: no world position or heading).
     push: seeded pushes on the torso (count 0: none), the robustness setting.
     start: the seeded perturbation of every episode's start pose.
+    split: ``eval`` (the exam) or ``validation`` (unseen plans from the training region,
+        for choosing checkpoints).
     """
 
     preset: str = "paper"
@@ -69,6 +76,12 @@ class BenchmarkConfig:
     start: StartPerturbation = field(default_factory=StartPerturbation)
     criteria: SuccessCriteria = field(default_factory=SuccessCriteria)
     time_limit_factor: float = 1.5
+    split: str = "eval"
+
+    @property
+    def task_split(self) -> str:
+        """The scene sampler's split for this protocol's tasks."""
+        return SPLITS[self.split]
 
     def __post_init__(self):
         unknown = [f for f in self.families if f not in SKILLS]
@@ -79,7 +92,8 @@ class BenchmarkConfig:
             raise ValueError(f"horizons must be among S, M, L; got {self.horizons}")
         if self.episodes < 1:
             raise ValueError("--episodes must be at least 1")
-        for name, value, allowed in (("instruction", self.instruction, INSTRUCTIONS),
+        for name, value, allowed in (("split", self.split, tuple(SPLITS)),
+                                     ("instruction", self.instruction, INSTRUCTIONS),
                                      ("image", self.image, IMAGES), ("state", self.state, STATES)):
             if value not in allowed:
                 raise ValueError(f"unknown {name} setting {value!r}; choose one of {', '.join(allowed)}")
@@ -109,6 +123,7 @@ class EpisodeSpec:
     index: int
     task_seed: int  # the motion (shared by the two distractor settings)
     scene_seed: int  # the scene, start perturbation and pushes
+    split: str = "eval"  # the scene sampler's split
 
     @property
     def key(self) -> str:
@@ -126,15 +141,18 @@ def episode_specs(config: BenchmarkConfig) -> list[EpisodeSpec]:
             for distractors in config.distractors:
                 for i in range(config.episodes):
                     task_seed = config.seed + 1_000_000 * (f + 1) + 10_000 * h + i
+                    if config.split == "validation":
+                        task_seed += VALIDATION_SEED_OFFSET
                     scene_seed = task_seed + 1_000 * (2 + int(distractors))
-                    specs.append(EpisodeSpec(family, horizon, distractors, i, task_seed, scene_seed))
+                    specs.append(EpisodeSpec(family, horizon, distractors, i, task_seed, scene_seed,
+                                             config.task_split))
     return specs
 
 
 # -- the reference set -------------------------------------------------------------------------
 def _reference_task(spec: EpisodeSpec, cache: ReferenceCache):
     return evaluation_task(spec.family, spec.task_seed, spec.horizon, spec.distractors, cache,
-                           scene_seed=spec.scene_seed)
+                           split=spec.split, scene_seed=spec.scene_seed)
 
 
 def _solve(spec: EpisodeSpec, root: str) -> None:
@@ -151,7 +169,7 @@ def solve_references(specs: list[EpisodeSpec], cache: ReferenceCache, workers: i
 
     motions = list({(s.family, s.horizon, s.index): s for s in specs}.values())  # one per motion
     missing = [s for s in motions
-               if not cache.has(sample_task(s.family, s.task_seed, "eval", distractors=0, horizon=s.horizon))]
+               if not cache.has(sample_task(s.family, s.task_seed, s.split, distractors=0, horizon=s.horizon))]
     if not missing:
         return
     bar = tqdm(total=len(missing), desc="solving OC references", unit="motion", disable=not progress)
@@ -205,7 +223,7 @@ def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: 
     from wolfvla.env.wolfvla_env import WolfVLAEnv
     from wolfvla.ocp.feasibility import terrain_from_dict
 
-    env = WolfVLAEnv(family=spec.family, horizon=spec.horizon, distractors=spec.distractors,
+    env = WolfVLAEnv(family=spec.family, split=spec.split, horizon=spec.horizon, distractors=spec.distractors,
                      instruction_mode=config.instruction,
                      image=config.image if policy.needs_images else "off", state=config.state,
                      start=config.start, push=config.push, time_limit_factor=config.time_limit_factor,

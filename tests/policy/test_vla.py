@@ -1,0 +1,265 @@
+"""WOLF-VLA: the flow head learns, chunks come out in the right shape and scale, the two
+rates hold, checkpoints round-trip through LeRobot's own loading, training resumes
+exactly, and the feature cache follows its dataset."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+import torch
+
+from lerobot.configs.types import FeatureType, PolicyFeature
+
+from wolfvla.policy.vla import flow
+from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
+from wolfvla.policy.vla.modeling_wolfvla import (LANGUAGE_MASK, LANGUAGE_STATES, VISION_FEATURES, WolfVLAPolicy,
+                                                 vision_cells)
+from wolfvla.policy.vla.processor_wolfvla import make_wolfvla_pre_post_processors, training_statistics
+
+SMALL = dict(hidden_dim=32, num_heads=2, adapter_layers=1, expert_layers=2, feedforward_mult=2, image_size=64)
+
+
+def small_config(**overrides) -> WolfVLAConfig:
+    settings = {**SMALL, **overrides}
+    inputs = {"observation.state": PolicyFeature(FeatureType.STATE, (63,)),
+              "observation.images.ego": PolicyFeature(FeatureType.VISUAL, (3, settings["image_size"],
+                                                                           settings["image_size"]))}
+    return WolfVLAConfig(input_features=inputs, output_features={"action": PolicyFeature(FeatureType.ACTION, (25,))},
+                         device="cpu", push_to_hub=False, **settings)
+
+
+def synthetic_batch(config: WolfVLAConfig, b: int = 8, seed: int = 0) -> dict:
+    g = torch.Generator().manual_seed(seed)
+    side = int(vision_cells(config.image_size) ** 0.5)
+    return {"observation.state": torch.randn(b, 63, generator=g),
+            "action": torch.randn(b, config.chunk_size, 25, generator=g),
+            "action_is_pad": torch.zeros(b, config.chunk_size, dtype=torch.bool),
+            VISION_FEATURES: torch.randn(b, len(config.frame_offsets), 1280, side, side, generator=g),
+            LANGUAGE_STATES: torch.randn(b, 5, 384, generator=g), LANGUAGE_MASK: torch.ones(b, 5, dtype=torch.bool)}
+
+
+def test_beta_time_schedule_weights_the_noisy_end():
+    torch.manual_seed(0)
+    tau = flow.sample_time(20_000, "beta")
+    assert 0.0 <= tau.min() and tau.max() < 0.999
+    # tau = 0.999 (1 - u), u ~ Beta(1.5, 1): E[u] = 0.6, so E[tau] = 0.3996, and more mass near 0
+    assert abs(tau.mean().item() - 0.3996) < 0.01
+    assert (tau < 0.5).float().mean() > 0.6
+    uniform = flow.sample_time(20_000, "uniform")
+    assert abs(uniform.mean().item() - 0.5) < 0.01
+
+
+def test_euler_integrates_a_constant_velocity_exactly():
+    start = torch.zeros(2, 16, 25)
+    target = torch.randn(2, 16, 25)
+    out = flow.euler_sample(lambda a, tau: target - start, start, steps=4)
+    assert torch.allclose(out, target, atol=1e-6)
+    a_tau, velocity = flow.interpolate(target, start, torch.tensor([0.25, 1.0]))
+    assert torch.allclose(a_tau[1], target[1]) and torch.allclose(velocity, target - start)
+
+
+@pytest.mark.parametrize("head", ["flow", "regression"])
+def test_overfits_one_batch(head):
+    torch.manual_seed(0)
+    config = small_config(head=head, noise_start=False, num_inference_steps=8)
+    policy = WolfVLAPolicy(config)
+    batch = synthetic_batch(config)
+    optimiser = torch.optim.Adam(policy.parameters(), lr=3e-3)
+    losses = []
+    for _ in range(500 if head == "flow" else 200):
+        loss, _ = policy(batch)
+        losses.append(loss.item())
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+    # the flow loss is noisy (random tau and noise each step) and keeps a floor (near
+    # tau = 1 the noise cannot be read back from a_tau): compare the last 50 steps' mean
+    assert np.mean(losses[-50:]) < (0.2 if head == "flow" else 0.02) * losses[0]
+    policy.eval()
+    chunk = policy.predict_action_chunk(batch)
+    assert chunk.shape == (8, 16, 25)
+    # the sampled chunk lands near its target: targets are N(0, 1), a blind guess errs by 0.8
+    assert (chunk - batch["action"]).abs().mean() < (0.25 if head == "flow" else 0.1)
+
+
+def test_padded_chunk_steps_do_not_count():
+    torch.manual_seed(0)
+    config = small_config(head="regression")
+    policy = WolfVLAPolicy(config)
+    batch = synthetic_batch(config, b=4)
+    batch["action_is_pad"][:, 8:] = True
+    loss, _ = policy(batch)
+    batch["action"][:, 8:] += 100.0  # changing padded targets changes nothing
+    assert torch.isclose(policy(batch)[0], loss)
+
+
+def test_postprocessor_scales_chunks_back_to_radians():
+    config = small_config()
+    rng = np.random.default_rng(0)
+    states, actions = rng.normal(size=(500, 63)), rng.normal(0.1, 0.02, size=(500, 25))
+    states[:, 5] = 0.3  # a constant feature keeps unit scale instead of dividing by ~0
+    stats = training_statistics(states, actions)
+    assert stats["observation.state"]["std"][5] == 1.0
+    pre, post = make_wolfvla_pre_post_processors(config, stats)
+    normalised = torch.zeros(1, 25)
+    assert torch.allclose(post(normalised), stats["action"]["mean"][None], atol=1e-6)
+    assert torch.allclose(post(torch.ones(1, 25)), (stats["action"]["mean"] + stats["action"]["std"])[None],
+                          atol=1e-6)
+    out = pre({"observation.state": torch.as_tensor(states[0], dtype=torch.float32),
+               "observation.images.ego": torch.zeros(3, 64, 64), "task": "walk"})
+    assert out["observation.state"].shape == (1, 63)
+    expected = (states[0] - states.mean(0)) / np.where(states.std(0) < 1e-3, 1.0, states.std(0))
+    assert np.allclose(out["observation.state"][0].numpy(), expected, atol=1e-4)
+
+
+class CountingExpert(torch.nn.Module):
+    def __init__(self, inner):
+        super().__init__()
+        self.inner, self.calls = inner, 0
+
+    def state_token(self, state):
+        return self.inner.state_token(state)
+
+    def forward(self, *args):
+        self.calls += 1
+        return self.inner(*args)
+
+
+def closed_loop_observation(config):
+    return {"observation.state": torch.zeros(1, 63), "observation.images.ego": torch.rand(1, 3, 64, 64),
+            "task": ["Walk forward <DIST>1.2 m</DIST> to the red cube"]}
+
+
+def test_two_rates_refresh_vision_language_every_m_steps(monkeypatch):
+    config = small_config(vl_refresh_every=3, num_inference_steps=4)
+    policy = WolfVLAPolicy(config).eval()
+    refreshes = []
+    original = policy.vision_language
+    monkeypatch.setattr(policy, "vision_language", lambda batch, history=None: refreshes.append(1) or
+                        original(batch, history))
+    policy.expert = CountingExpert(policy.expert)
+    obs = closed_loop_observation(config)
+    actions = [policy.select_action(obs) for _ in range(7)]
+    assert len(refreshes) == 3  # steps 0, 3, 6
+    assert policy.expert.calls == 7 * 4  # the action expert every step, K Euler steps each
+    assert actions[0].shape == (1, 25)
+    policy.reset()
+    policy.select_action(obs)
+    assert len(refreshes) == 4  # a new episode refreshes at once
+
+
+def test_longer_action_steps_query_once_per_chunk_part():
+    config = small_config(n_action_steps=4, num_inference_steps=2)
+    policy = WolfVLAPolicy(config).eval()
+    policy.expert = CountingExpert(policy.expert)
+    obs = closed_loop_observation(config)
+    for _ in range(8):
+        policy.select_action(obs)
+    assert policy.expert.calls == 2 * 2
+
+
+def test_temporal_ensemble_averages_overlapping_chunks():
+    config = small_config(temporal_ensemble_coeff=0.0, num_inference_steps=1, head="regression")
+    policy = WolfVLAPolicy(config).eval()
+    chunks = [torch.full((1, 16, 25), float(k)) for k in range(3)]
+    for chunk in chunks:
+        out = policy._ensembled(chunk)
+    # with coefficient 0 every overlapping chunk weighs the same: mean of 0, 1, 2
+    assert torch.allclose(out, torch.full((1, 25), 1.0))
+
+
+def test_checkpoint_round_trip_gives_identical_actions(tmp_path):
+    from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
+
+    torch.manual_seed(0)
+    config = small_config(image_size=224)
+    policy = WolfVLAPolicy(config)
+    rng = np.random.default_rng(1)
+    stats = training_statistics(rng.normal(size=(100, 63)), rng.normal(size=(100, 25)) * 0.05)
+    pre, post = make_wolfvla_pre_post_processors(config, stats)
+    folder = tmp_path / "pretrained_model"
+    policy.save_pretrained(folder)
+    pre.save_pretrained(folder)
+    post.save_pretrained(folder)
+    assert {"config.json", "model.safetensors", "policy_preprocessor.json"} <= {p.name for p in folder.iterdir()}
+    loaded = LeRobotCheckpointPolicy(folder)
+    assert loaded.name == "wolfvla" and loaded.needs_images and not loaded.sees_reference
+    assert not hasattr(loaded, "give_reference")
+    observation = {"state": rng.normal(size=63), "image": rng.integers(0, 255, (224, 224, 3), dtype=np.uint8),
+                   "instruction": "Walk forward <DIST>1.2 m</DIST> to the red cube"}
+    loaded.reset(observation)
+    torch.manual_seed(5)
+    first = loaded.act(observation)
+    loaded.reset(observation)
+    torch.manual_seed(5)
+    again = loaded.act(observation)
+    # the same weights by hand: LeRobot's own class loading, same seed, same action
+    from lerobot.policies.factory import get_policy_class
+    direct = get_policy_class("wolfvla").from_pretrained(folder).eval()
+    batch = pre({"observation.state": torch.as_tensor(observation["state"], dtype=torch.float32),
+                 "observation.images.ego": torch.from_numpy(observation["image"]).permute(2, 0, 1).float() / 255,
+                 "task": observation["instruction"]})
+    torch.manual_seed(5)
+    by_hand = post(direct.select_action(batch)).reshape(-1).numpy()
+    assert first.shape == (25,) and np.array_equal(first, again)
+    assert np.allclose(first, by_hand, atol=1e-6)
+    with pytest.raises(ValueError, match="63-value state"):
+        loaded.reset({**observation, "state": np.zeros(59)})
+
+
+def test_training_resumes_exactly(tiny_vla, tmp_path):
+    from safetensors.torch import load_file
+
+    from wolfvla.policy.vla.train import TrainSettings, train_vla
+
+    dataset, cache = tiny_vla["dataset"], tiny_vla["cache"]
+    small = {k: v for k, v in SMALL.items() if k != "image_size"}
+    straight = train_vla(dataset, tmp_path / "straight", TrainSettings(steps=6, save_every=3, log_every=1),
+                         small, progress=False, cache_dir=cache)
+    settings = TrainSettings(steps=6, save_every=3, log_every=1)
+    killed = tmp_path / "killed"
+    train_vla(dataset, killed, settings, small, progress=False, cache_dir=cache)
+    shutil.rmtree(killed / "checkpoints" / "000006")
+    (killed / "checkpoints" / "last").unlink()
+    (killed / "checkpoints" / "last").symlink_to("000003")
+    with pytest.raises(FileExistsError):
+        train_vla(dataset, killed, settings, small, progress=False, cache_dir=cache)
+    resumed = train_vla(dataset, killed, settings, small, resume=True, progress=False, cache_dir=cache)
+    a, b = load_file(straight / "model.safetensors"), load_file(resumed / "model.safetensors")
+    assert a.keys() == b.keys() and all(torch.equal(a[k], b[k]) for k in a)
+    log = (killed / "train_log.csv").read_text().splitlines()
+    assert [line.split(",")[0] for line in log[1:]] == ["1", "2", "3", "4", "5", "6"]
+    assert (killed / "loss.png").stat().st_size > 0
+
+
+def test_feature_cache_follows_its_dataset(tiny_vla, tmp_path):
+    import pandas as pd
+
+    from wolfvla.policy.vla.cache import build_feature_cache, vision_key
+
+    dataset, cache_dir = tiny_vla["dataset"], tiny_vla["cache"]
+    copy = tmp_path / "dataset"
+    shutil.copytree(dataset, copy)
+    cache = build_feature_cache(copy, 3, cache_dir, workers=1, progress=False)
+    # the main job's cache serves the copy: same videos, same instructions, nothing re-encoded
+    assert cache.path == build_feature_cache(dataset, 3, cache_dir, workers=1, progress=False).path
+    # rows: one per refresh frame (every third) of every episode; features are not blank
+    episodes = pd.read_parquet(copy / "meta" / "wolfvla_episodes.parquet")
+    assert len(cache.vision) == sum(-(-n // 3) for n in episodes["frames"])
+    assert cache.vision.shape[1:] == (1280, 7, 7) and np.abs(cache.vision[:5]).max() > 0
+    assert cache.vision_row(0, 5) == cache.episode_start[0] + 1 and cache.vision_row(0, -9) == cache.episode_start[0]
+    # a changed instruction rebuilds the language part only
+    episodes.loc[0, "instruction"] = episodes.loc[0, "instruction"] + " Now."
+    episodes.to_parquet(copy / "meta" / "wolfvla_episodes.parquet")
+    changed = build_feature_cache(copy, 3, cache_dir, workers=1, progress=False)
+    assert changed.path == cache.path and episodes.loc[0, "instruction"] in changed.texts
+    assert episodes.loc[0, "instruction"] not in cache.texts
+    # a changed video, another refresh period, give another vision key (a new cache)
+    key = vision_key(copy, 3)
+    assert vision_key(copy, 2) != key
+    video = next((copy / "videos").rglob("*.mp4"))
+    with open(video, "ab") as f:
+        f.write(b"\0")
+    assert vision_key(copy, 3) != key

@@ -1,0 +1,98 @@
+"""Any LeRobot checkpoint as a benchmark policy, through LeRobot's own loading.
+
+``pretrained_model/`` folders (``config.json`` + ``model.safetensors`` + the saved
+processors) of any registered type (wolfvla, act, diffusion, ...) are loaded with
+``get_policy_class(type).from_pretrained`` and ``make_pre_post_processors``; the
+observation goes in as LeRobot expects it (``observation.state``, images as [0, 1]
+float CHW, ``task``), the action comes out through the postprocessor. The ego camera is
+rendered only when the checkpoint has an image feature. Nothing but the observation is
+handed over: these policies never see the reference.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+CONFIG, WEIGHTS = "config.json", "model.safetensors"
+
+
+def checkpoint_folder(path: Path | str) -> Path:
+    """The ``pretrained_model`` folder of a checkpoint path (a training run's ``out`` takes
+    the checkpoint chosen on validation tasks, ``best``, else its last); ValueError naming
+    what is missing."""
+    path = Path(path)
+    for candidate in (path, path / "pretrained_model", path / "checkpoints" / "best" / "pretrained_model",
+                      path / "checkpoints" / "last" / "pretrained_model"):
+        if (candidate / CONFIG).is_file() and (candidate / WEIGHTS).is_file():
+            return candidate
+    raise ValueError(f"{path} is not a LeRobot checkpoint (no {CONFIG} and {WEIGHTS} in it, in "
+                     f"pretrained_model/ or in checkpoints/best|last/pretrained_model/)")
+
+
+def checkpoint_type(path: Path | str) -> str:
+    folder = checkpoint_folder(path)
+    try:
+        return json.loads((folder / CONFIG).read_text())["type"]
+    except (json.JSONDecodeError, KeyError) as exc:
+        raise ValueError(f"{folder / CONFIG}: not a LeRobot policy config ({exc})") from None
+
+
+class LeRobotCheckpointPolicy:
+    sees_reference = False
+
+    def __init__(self, path: Path | str, threads: int | None = None):
+        self.path = checkpoint_folder(path)
+        self.name = checkpoint_type(self.path)
+        self.threads = threads
+        config = json.loads((self.path / CONFIG).read_text())
+        self.needs_images = any(f.get("type") == "VISUAL" for f in config.get("input_features", {}).values())
+        self._loaded = None
+
+    def __getstate__(self):  # worker processes load the checkpoint themselves
+        return {"path": self.path, "name": self.name, "threads": self.threads, "needs_images": self.needs_images,
+                "_loaded": None}
+
+    def _load(self):
+        import torch
+        from lerobot.configs.policies import PreTrainedConfig
+        from lerobot.policies.factory import get_policy_class, make_pre_post_processors
+        from lerobot.utils.import_utils import register_third_party_plugins
+
+        if self.threads:
+            torch.set_num_threads(self.threads)
+        import wolfvla.policy.vla.configuration_wolfvla  # noqa: F401  (type wolfvla, even without the plugin)
+
+        register_third_party_plugins()
+        config = PreTrainedConfig.from_pretrained(self.path)
+        config.device = "cpu"
+        policy = get_policy_class(config.type).from_pretrained(self.path, config=config)
+        pre, post = make_pre_post_processors(config, pretrained_path=str(self.path),
+                                             preprocessor_overrides={"device_processor": {"device": "cpu"}})
+        state = config.robot_state_feature.shape[0] if config.robot_state_feature else None
+        self._loaded = (policy, pre, post, list(config.image_features), state)
+
+    def reset(self, observation):
+        if self._loaded is None:
+            self._load()
+        policy, pre, post, _, state = self._loaded
+        if state is not None and len(observation["state"]) != state:
+            raise ValueError(f"{self.path} reads a {state}-value state; the environment gives "
+                             f"{len(observation['state'])} (choose --state to match)")
+        policy.reset()
+        pre.reset()
+        post.reset()
+
+    def act(self, observation) -> np.ndarray:
+        import torch
+
+        policy, pre, post, image_keys, _ = self._loaded
+        batch = {"observation.state": torch.as_tensor(np.asarray(observation["state"]), dtype=torch.float32),
+                 "task": observation["instruction"]}
+        for key in image_keys:
+            batch[key] = torch.from_numpy(np.ascontiguousarray(observation["image"])).permute(2, 0, 1).float() / 255
+        with torch.inference_mode():
+            action = post(policy.select_action(pre(batch)))
+        return action.reshape(-1).numpy().astype(np.float64)

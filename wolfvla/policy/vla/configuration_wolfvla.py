@@ -1,0 +1,143 @@
+"""Configuration of WOLF-VLA, registered with LeRobot as policy type ``wolfvla``.
+
+The paper fine-tunes GR00T N1.5-3B (frozen vision-language backbone, trained action
+expert). Offline on a CPU the package builds the same shape from encoders that ship in
+PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2), a small vision-language adapter and a
+DiT flow-matching action expert. Defaults follow the paper and GR00T N1.5 where they
+are stated (H = 16, K = 4 Euler steps, Beta(1.5, 1) flow time, the optimiser recipe);
+widths are sized for 2 CPU cores (FACTS.md).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from lerobot.configs import NormalizationMode, PreTrainedConfig
+from lerobot.configs.types import FeatureType
+from lerobot.optim import AdamWConfig
+from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
+
+HEADS = ("flow", "regression")
+TIME_SCHEDULES = ("beta", "uniform")
+
+
+@PreTrainedConfig.register_subclass("wolfvla")
+@dataclass
+class WolfVLAConfig(PreTrainedConfig):
+    """chunk_size: actions predicted per query (H); n_action_steps: how many are executed
+    before re-querying (1: closed loop every 30 ms step; FACTS.md: open-loop chunks fall).
+    vl_refresh_every: control steps between vision-language refreshes (m; GR00T's two rates).
+    vision_history: earlier refresh frames fed beside the current one, spaced
+    ``vision_history_gap`` refreshes apart (spatio-temporal tokens).
+    head: ``flow`` (flow matching, K Euler steps) or ``regression`` (one deterministic pass).
+    time_schedule: ``beta`` (GR00T: tau = 0.999 (1 - u), u ~ Beta(1.5, 1)) or ``uniform``
+    (the paper's literal tau ~ U(0, 1)).
+    numeric_tags: also feed the tags' parsed numbers as Fourier-feature tokens (not in the paper).
+    temporal_ensemble_coeff: ACT-style exponential weights over overlapping chunks (None: off).
+    """
+
+    n_obs_steps: int = 1
+    chunk_size: int = 16
+    n_action_steps: int = 1
+    temporal_ensemble_coeff: float | None = None
+
+    normalization_mapping: dict[str, NormalizationMode] = field(default_factory=lambda: {
+        "VISUAL": NormalizationMode.IDENTITY,
+        "STATE": NormalizationMode.MEAN_STD,
+        "ACTION": NormalizationMode.MEAN_STD,
+    })
+
+    # encoders (frozen) and the vision-language module
+    image_size: int = 224
+    vl_refresh_every: int = 3
+    vision_history: int = 1
+    vision_history_gap: int = 3
+    max_instruction_tokens: int = 64
+    numeric_tags: bool = False
+    numeric_tag_frequencies: int = 8
+    hidden_dim: int = 128
+    num_heads: int = 4
+    adapter_layers: int = 1
+    # action expert (DiT): cross-attention to the VL tokens in even blocks, self-attention in odd
+    expert_layers: int = 6
+    feedforward_mult: int = 2
+    dropout: float = 0.0
+
+    # flow matching
+    head: str = "flow"
+    num_inference_steps: int = 4
+    time_schedule: str = "beta"
+    time_beta_alpha: float = 1.5
+    time_beta_beta: float = 1.0
+    time_max: float = 0.999
+    noise_start: bool = True
+
+    # the paper's recipe: AdamW (0.95, 0.999), 1e-8, wd 1e-5; 500 warm-up, cosine 1e-4 -> 1e-5; clip 10
+    optimizer_lr: float = 1e-4
+    optimizer_betas: tuple[float, float] = (0.95, 0.999)
+    optimizer_eps: float = 1e-8
+    optimizer_weight_decay: float = 1e-5
+    optimizer_grad_clip_norm: float = 10.0
+    scheduler_warmup_steps: int = 500
+    scheduler_decay_steps: int = 30_000
+    scheduler_decay_lr: float = 1e-5
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.head not in HEADS:
+            raise ValueError(f"head must be one of {HEADS}, got {self.head!r}")
+        if self.time_schedule not in TIME_SCHEDULES:
+            raise ValueError(f"time_schedule must be one of {TIME_SCHEDULES}, got {self.time_schedule!r}")
+        if not 1 <= self.n_action_steps <= self.chunk_size:
+            raise ValueError(f"need 1 <= n_action_steps <= chunk_size, got {self.n_action_steps}, {self.chunk_size}")
+        if self.temporal_ensemble_coeff is not None and self.n_action_steps != 1:
+            raise ValueError("temporal ensembling re-queries every step: it needs n_action_steps = 1")
+        if self.num_inference_steps < 1 or self.vl_refresh_every < 1 or self.vision_history < 0:
+            raise ValueError("need num_inference_steps >= 1, vl_refresh_every >= 1, vision_history >= 0")
+        if self.hidden_dim % self.num_heads:
+            raise ValueError(f"hidden_dim {self.hidden_dim} is not divisible by num_heads {self.num_heads}")
+        if self.expert_layers < 2 or self.expert_layers % 2:
+            raise ValueError("expert_layers must be even (cross- and self-attention blocks alternate)")
+
+    @property
+    def frame_offsets(self) -> list[int]:
+        """Offsets in control steps of the frames one refresh reads, earliest first."""
+        step = self.vision_history_gap * self.vl_refresh_every
+        return [-k * step for k in range(self.vision_history, 0, -1)] + [0]
+
+    def get_optimizer_preset(self) -> AdamWConfig:
+        return AdamWConfig(lr=self.optimizer_lr, betas=self.optimizer_betas, eps=self.optimizer_eps,
+                           weight_decay=self.optimizer_weight_decay, grad_clip_norm=self.optimizer_grad_clip_norm)
+
+    def get_scheduler_preset(self) -> CosineDecayWithWarmupSchedulerConfig:
+        return CosineDecayWithWarmupSchedulerConfig(
+            num_warmup_steps=self.scheduler_warmup_steps, num_decay_steps=self.scheduler_decay_steps,
+            peak_lr=self.optimizer_lr, decay_lr=self.scheduler_decay_lr)
+
+    def validate_features(self) -> None:
+        if self.robot_state_feature is None:
+            raise ValueError("WOLF-VLA needs observation.state among the input features")
+        if self.action_feature is None:
+            raise ValueError("WOLF-VLA needs an action output feature")
+        if len(self.image_features) > 1:
+            raise ValueError(f"WOLF-VLA reads one camera (the ego view), got {list(self.image_features)}")
+
+    @property
+    def image_key(self) -> str | None:
+        return next(iter(self.image_features), None)
+
+    @property
+    def uses_images(self) -> bool:
+        return any(ft.type is FeatureType.VISUAL for ft in (self.input_features or {}).values())
+
+    @property
+    def observation_delta_indices(self) -> list[int]:
+        return self.frame_offsets
+
+    @property
+    def action_delta_indices(self) -> list[int]:
+        return list(range(self.chunk_size))
+
+    @property
+    def reward_delta_indices(self) -> None:
+        return None

@@ -1,0 +1,213 @@
+"""WOLF-VLA as a LeRobot policy: frozen E_vis and E_lang, a trained VL adapter, a proprio
+token and the DiT flow-matching action expert D_act.
+
+The frozen encoders are held outside the module tree: they are not saved in
+``model.safetensors`` (they come from their wheels, fingerprinted) and the optimiser
+never sees them. Training reads their outputs from the feature cache
+(``vision_features``, ``language_states``, ``language_mask`` in the batch); a raw
+LeRobot batch (images, ``task`` strings), as lerobot-train gives it, is encoded on the fly.
+
+Closed loop at 33 Hz runs at two rates as GR00T does: the vision-language tokens are
+refreshed every ``vl_refresh_every`` steps, the state token and the action expert run
+every step, and the first action of each chunk is applied (``n_action_steps = 1``).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import numpy as np
+import torch
+from torch import Tensor
+
+from lerobot.policies.pretrained import PreTrainedPolicy
+from lerobot.utils.constants import ACTION, OBS_STATE
+
+from wolfvla.policy.vla import flow
+from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
+from wolfvla.policy.vla.networks import ActionExpert, VisionLanguageTokens
+
+VISION_CHANNELS, LANGUAGE_DIM = 1280, 384
+# batch keys the feature cache provides in place of raw images and task strings
+VISION_FEATURES, LANGUAGE_STATES, LANGUAGE_MASK, NUMERIC_TAGS = (
+    "vision_features", "language_states", "language_mask", "numeric_tags")
+
+
+def vision_cells(image_size: int) -> int:
+    """Cells of EfficientNet's last feature map (stride 32): 49 at 224 px."""
+    return (-(-image_size // 32)) ** 2
+
+
+class FrozenEncoders:
+    """E_vis and E_lang, loaded on first use (training from the cache never loads E_vis)."""
+
+    def __init__(self, device: str):
+        self.device = device
+        self._vision = self._language = None
+
+    @property
+    def vision(self):
+        if self._vision is None:
+            from wolfvla.policy.vla.vision import load_efficientnet_lite0
+            with torch.random.fork_rng():  # loading must not move the flow noise's RNG
+                self._vision = load_efficientnet_lite0(frozen=True).to(self.device)
+        return self._vision
+
+    @property
+    def language(self):
+        if self._language is None:
+            from wolfvla.policy.vla.language import load_language_encoder
+            with torch.random.fork_rng():
+                self._language = load_language_encoder().to(self.device)
+        return self._language
+
+
+def numeric_tag_tokens(texts: list[str], frequencies: int) -> Tensor:
+    """[B, 4, 1 + 2 frequencies]: presence and Fourier features of each tag number."""
+    from wolfvla.policy.vla.language import numeric_tag_features
+
+    return numeric_tag_features(texts, frequencies)
+
+
+class WolfVLAPolicy(PreTrainedPolicy):
+    config_class = WolfVLAConfig
+    name = "wolfvla"
+
+    def __init__(self, config: WolfVLAConfig, **kwargs):
+        super().__init__(config)
+        config.validate_features()
+        self.config = config
+        state_dim = config.robot_state_feature.shape[0]
+        action_dim = config.action_feature.shape[0]
+        numeric_dim = 2 * config.numeric_tag_frequencies + 1 if config.numeric_tags else None
+        self.vl = VisionLanguageTokens(
+            config.hidden_dim, VISION_CHANNELS, vision_cells(config.image_size), len(config.frame_offsets),
+            LANGUAGE_DIM, numeric_dim, config.num_heads, config.adapter_layers, config.feedforward_mult,
+            config.dropout)
+        self.expert = ActionExpert(config.hidden_dim, action_dim, state_dim, config.chunk_size, config.num_heads,
+                                   config.expert_layers, config.feedforward_mult, config.dropout)
+        self.encoders = FrozenEncoders(config.device or "cpu")
+        self._language_cache: dict[str, tuple[Tensor, Tensor]] = {}
+        self.reset()
+
+    # -- LeRobot's interface -----------------------------------------------------------
+    def get_optim_params(self):
+        return self.parameters()
+
+    def reset(self):
+        """Start of an episode: the VL tokens, frame history and action queue are cleared."""
+        self._step = self._refreshed_at = 0
+        self._context = None
+        self._frames: deque = deque(maxlen=self.config.vision_history * self.config.vision_history_gap + 1)
+        self._queue: deque = deque()
+        self._ensemble: deque = deque(maxlen=self.config.chunk_size)
+
+    def forward(self, batch: dict) -> tuple[Tensor, dict]:
+        """Flow-matching (or regression) loss of a batch, padded chunk steps masked out."""
+        context, mask = self.vision_language(batch)
+        state_token = self.expert.state_token(self._state(batch))
+        actions = batch[ACTION]
+        if self.config.head == "flow":
+            tau = flow.sample_time(actions.shape[0], self.config.time_schedule, self.config.time_beta_alpha,
+                                   self.config.time_beta_beta, self.config.time_max, device=actions.device)
+            noisy, target = flow.interpolate(actions, torch.randn_like(actions), tau)
+        else:
+            tau = torch.zeros(actions.shape[0], device=actions.device)
+            noisy, target = torch.zeros_like(actions), actions
+        error = ((self.expert(noisy, tau, state_token, context, mask) - target) ** 2).mean(-1)
+        valid = ~batch["action_is_pad"] if "action_is_pad" in batch else torch.ones_like(error, dtype=torch.bool)
+        loss = (error * valid).sum() / valid.sum().clamp(min=1)
+        return loss, {"loss": loss.item()}
+
+    @torch.no_grad()
+    def predict_action_chunk(self, batch: dict, **kwargs) -> Tensor:
+        """A normalised chunk [B, H, A] for the batch's observation (fresh VL tokens)."""
+        context, mask = self.vision_language(batch)
+        return self._sample(self.expert.state_token(self._state(batch)), context, mask)
+
+    @torch.no_grad()
+    def select_action(self, batch: dict, **kwargs) -> Tensor:
+        """The action for this control step [B, A] (normalised; the postprocessor scales it)."""
+        if self.config.temporal_ensemble_coeff is None and self._queue:
+            self._step += 1
+            return self._queue.popleft()
+        if self._context is None or self._step - self._refreshed_at >= self.config.vl_refresh_every:
+            self._context = self.vision_language(batch, history=self._frames)
+            self._refreshed_at = self._step
+        self._step += 1
+        chunk = self._sample(self.expert.state_token(self._state(batch)), *self._context)
+        if self.config.temporal_ensemble_coeff is not None:
+            return self._ensembled(chunk)
+        self._queue = deque(chunk[:, i] for i in range(self.config.n_action_steps))
+        return self._queue.popleft()
+
+    # -- pieces ------------------------------------------------------------------------------
+    def _state(self, batch: dict) -> Tensor:
+        state = batch[OBS_STATE]
+        return state[:, -1] if state.dim() == 3 else state
+
+    def _sample(self, state_token: Tensor, context: Tensor, mask: Tensor) -> Tensor:
+        b = state_token.shape[0]
+        shape = (b, self.config.chunk_size, self.config.action_feature.shape[0])
+        if self.config.head == "regression":
+            zeros = torch.zeros(shape, device=state_token.device)
+            return self.expert(zeros, torch.zeros(b, device=zeros.device), state_token, context, mask)
+        start = torch.randn(shape, device=state_token.device) if self.config.noise_start else \
+            torch.zeros(shape, device=state_token.device)
+        return flow.euler_sample(lambda a, tau: self.expert(a, tau, state_token, context, mask), start,
+                                 self.config.num_inference_steps)
+
+    def _ensembled(self, chunk: Tensor) -> Tensor:
+        """ACT's temporal ensemble: every stored chunk's action for now, older ones weighted by
+        exp(-coeff * i), i counted from the oldest."""
+        self._ensemble.append(chunk)
+        n = len(self._ensemble)
+        actions = torch.stack([c[:, n - 1 - i] for i, c in enumerate(self._ensemble)])  # oldest first
+        weights = torch.exp(-self.config.temporal_ensemble_coeff * torch.arange(n, dtype=chunk.dtype))
+        return (actions * weights.view(-1, 1, 1)).sum(0) / weights.sum()
+
+    def vision_language(self, batch: dict, history: deque | None = None) -> tuple[Tensor, Tensor]:
+        """The VL tokens: from cached features when the batch has them, else from the encoders.
+        ``history`` (closed loop) keeps this episode's refresh features for the earlier frames."""
+        vision = batch.get(VISION_FEATURES)
+        if vision is None and self.config.uses_images:
+            vision = self._encode_frames(batch[self.config.image_key], history)
+        if LANGUAGE_STATES in batch:
+            language, language_mask = batch[LANGUAGE_STATES], batch[LANGUAGE_MASK]
+        else:
+            language, language_mask = self._encode_language(list(batch["task"]))
+        numeric = batch.get(NUMERIC_TAGS)
+        if self.config.numeric_tags and numeric is None:
+            numeric = numeric_tag_tokens(list(batch["task"]), self.config.numeric_tag_frequencies).to(language.device)
+        return self.vl(vision.float() if vision is not None else None, language.float(), language_mask.bool(),
+                       numeric)
+
+    def _encode_frames(self, images: Tensor, history: deque | None) -> Tensor:
+        """[B, F, C, h, w]: a stacked frame history (training) or this frame plus the buffered ones."""
+        if images.dim() == 5:  # lerobot-train: the history comes stacked from the dataset
+            b, f = images.shape[:2]
+            return self.encoders.vision.forward_features(images.flatten(0, 1)).unflatten(0, (b, f))
+        current = self.encoders.vision.forward_features(images)
+        if history is None:
+            return current[:, None].expand(-1, len(self.config.frame_offsets), -1, -1, -1)
+        history.append(current)
+        frames = [history[max(len(history) - 1 + off // self.config.vl_refresh_every, 0)]
+                  for off in self.config.frame_offsets]
+        return torch.stack(frames, dim=1)
+
+    def _encode_language(self, texts: list[str]) -> tuple[Tensor, Tensor]:
+        """Token states of each instruction, cached per distinct text (instructions repeat)."""
+        missing = [t for t in dict.fromkeys(texts) if t not in self._language_cache]
+        if missing:
+            states, mask = self.encoders.language(missing)
+            for i, text in enumerate(missing):
+                n = int(mask[i].sum())
+                self._language_cache[text] = (states[i, :n].detach(), mask[i, :n])
+        rows = [self._language_cache[t] for t in texts]
+        length = max(r[0].shape[0] for r in rows)
+        states = torch.zeros(len(rows), length, LANGUAGE_DIM, device=rows[0][0].device)
+        mask = torch.zeros(len(rows), length, dtype=torch.bool, device=states.device)
+        for i, (s, _) in enumerate(rows):
+            states[i, :s.shape[0]] = s
+            mask[i, :s.shape[0]] = True
+        return states, mask

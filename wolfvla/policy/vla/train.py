@@ -1,0 +1,228 @@
+"""Training WOLF-VLA from the feature cache, in LeRobot's checkpoint layout.
+
+``out/checkpoints/<step>/pretrained_model/`` holds ``config.json`` (type ``wolfvla``),
+``model.safetensors`` and the processors, loadable by LeRobot's
+``get_policy_class("wolfvla").from_pretrained``; ``training_state/`` holds the optimiser,
+scheduler, RNG and step (LeRobot's own helpers), so a killed run resumed with
+``resume=True`` continues exactly as if it had not stopped (batches and flow noise come
+from the restored torch RNG). ``train_log.csv`` and ``loss.png`` are diagnostics: a
+policy is judged closed loop, never by its loss. Hugging Face accelerate places the run
+on whatever devices there are (bf16 where the GPU has it, fp32 on a CPU).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import time
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+
+import torch
+
+from wolfvla.files import write_text_atomically
+
+LOG, SETTINGS = "train_log.csv", "wolfvla_train.json"
+LOG_FIELDS = ["step", "loss", "grad_norm", "lr", "samples_per_s", "elapsed_s"]
+
+
+@dataclass(frozen=True)
+class TrainSettings:
+    """steps: optimiser steps; batch_size: per device (the paper's 32).
+    nominal_only / plans_per_family: which episodes (DART ablation, data-scaling curve).
+    image: train with the ego camera (False: the w/o-vision variant, no image feature).
+    state: ``full`` (q, v with the free-flyer pose) or ``proprio`` (no world pose)."""
+
+    steps: int = 30_000
+    batch_size: int = 32
+    seed: int = 0
+    save_every: int = 5_000
+    log_every: int = 50
+    nominal_only: bool = False
+    plans_per_family: int | None = None
+    image: bool = True
+    state: str = "full"
+    cache_workers: int = 2
+
+    def __post_init__(self):
+        if self.steps < 1 or self.batch_size < 1 or self.save_every < 1 or self.log_every < 1:
+            raise ValueError("steps, batch_size, save_every and log_every must be positive")
+
+
+def policy_features(dataset: Path | str, image: bool, state: str = "full") -> tuple[dict, dict]:
+    """(input, output) PolicyFeatures from the dataset's info.json, as LeRobot derives them
+    (the state's width follows the state mode the policy will observe)."""
+    from lerobot.configs.types import FeatureType, PolicyFeature
+    from lerobot.utils.feature_utils import dataset_to_policy_features
+
+    from wolfvla.robot.state import state_dim
+
+    info = json.loads((Path(dataset) / "meta" / "info.json").read_text())
+    features = dataset_to_policy_features(info["features"])
+    features["observation.state"] = PolicyFeature(FeatureType.STATE, (state_dim(state),))
+    inputs = {k: f for k, f in features.items()
+              if f.type is not FeatureType.ACTION and (image or f.type is not FeatureType.VISUAL)}
+    outputs = {k: f for k, f in features.items() if f.type is FeatureType.ACTION}
+    return inputs, outputs
+
+
+def make_config(dataset: Path | str, image: bool = True, state: str = "full", **overrides):
+    """A WolfVLAConfig for the dataset, with ``overrides`` (``--set key=value``) applied."""
+    from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
+
+    known = {f.name for f in fields(WolfVLAConfig)}
+    unknown = sorted(set(overrides) - known)
+    if unknown:
+        raise ValueError(f"unknown WOLF-VLA setting(s) {unknown}")
+    inputs, outputs = policy_features(dataset, image, state)
+    return WolfVLAConfig(input_features=inputs, output_features=outputs, device="cpu", push_to_hub=False,
+                         **overrides)
+
+
+def _last_checkpoint(out: Path) -> Path | None:
+    last = out / "checkpoints" / "last"
+    return last.resolve() if last.exists() else None
+
+
+def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = TrainSettings(),
+              overrides: dict | None = None, resume: bool = False, progress: bool = True,
+              cache_dir: Path | str | None = None) -> Path:
+    """Train; returns the last checkpoint's ``pretrained_model`` folder."""
+    from accelerate import Accelerator
+    from lerobot.common.train_utils import (get_step_checkpoint_dir, load_training_state, save_training_state,
+                                            update_last_checkpoint)
+    from tqdm import tqdm
+
+    from wolfvla.dataset.writer import read_episodes_table
+    from wolfvla.policy.vla.cache import DEFAULT_DIR, build_feature_cache
+    from wolfvla.policy.vla.modeling_wolfvla import WolfVLAPolicy
+    from wolfvla.policy.vla.processor_wolfvla import make_wolfvla_pre_post_processors, training_statistics
+    from wolfvla.policy.vla.samples import CachedSamples, select_episodes
+
+    dataset, out = Path(dataset), Path(out)
+    overrides = dict(overrides or {})
+    previous = _last_checkpoint(out)
+    if previous is not None and not resume:
+        raise FileExistsError(f"{out} holds a training run; pass resume to continue it or choose another --out")
+    if resume and previous is not None:
+        recorded = json.loads((out / SETTINGS).read_text())
+        if recorded["settings"] != json.loads(json.dumps(asdict(settings))) or recorded["overrides"] != overrides:
+            raise ValueError(f"{out} was trained with other settings: {recorded['settings']} {recorded['overrides']}")
+
+    config = make_config(dataset, image=settings.image, state=settings.state, **overrides)
+    accelerator = Accelerator(cpu=not torch.cuda.is_available(),
+                              mixed_precision="bf16" if torch.cuda.is_available() and torch.cuda.is_bf16_supported()
+                              else "no")
+    config.device = accelerator.device.type
+    cache = build_feature_cache(dataset, config.vl_refresh_every, cache_dir or DEFAULT_DIR,
+                                workers=settings.cache_workers, progress=progress)
+    episodes = select_episodes(read_episodes_table(dataset), settings.nominal_only, settings.plans_per_family,
+                               settings.seed)
+    torch.manual_seed(settings.seed)
+    width = config.robot_state_feature.shape[0]
+    probe = CachedSamples(dataset, cache, config, {"observation.state": _unit(width), "action": _unit(25)},
+                          episodes, settings.state)
+    stats = training_statistics(probe.raw_state, probe.raw_action)
+    samples = CachedSamples(dataset, cache, config, stats, episodes, settings.state)
+    del probe
+
+    policy = WolfVLAPolicy(config)
+    preprocessor, postprocessor = make_wolfvla_pre_post_processors(config, stats)
+    optimizer = config.get_optimizer_preset().build(policy.get_optim_params())
+    scheduler = config.get_scheduler_preset().build(optimizer, settings.steps)
+    step = 0
+    if resume and previous is not None:
+        from safetensors.torch import load_model
+        load_model(policy, str(previous / "pretrained_model" / "model.safetensors"))
+        step, optimizer, scheduler = load_training_state(previous, optimizer, scheduler)
+    else:
+        shutil.rmtree(out, ignore_errors=True)
+        out.mkdir(parents=True)
+        write_text_atomically(out / SETTINGS, json.dumps({
+            "settings": asdict(settings), "overrides": overrides, "dataset": str(dataset), "cache": cache.path.name,
+            "episodes": samples.episodes, "frames": len(samples),
+            "parameters_trained": sum(p.numel() for p in policy.parameters())}, indent=1))
+    policy, optimizer, scheduler = accelerator.prepare(policy, optimizer, scheduler)
+    log_rows = _read_log(out, up_to=step)
+    clip = config.optimizer_grad_clip_norm
+    policy.train()
+    bar = tqdm(total=settings.steps, initial=step, desc="training WOLF-VLA", unit="step", disable=not progress)
+    started, window_start, window_loss, window_n = time.time(), time.time(), 0.0, 0
+    elapsed_before = log_rows[-1]["elapsed_s"] if log_rows else 0.0
+    while step < settings.steps:
+        batch = samples.batch(torch.randint(len(samples), (settings.batch_size,)))
+        batch = {k: v.to(accelerator.device) for k, v in batch.items()}
+        with accelerator.autocast():
+            loss, _ = policy(batch)
+        accelerator.backward(loss)
+        grad_norm = accelerator.clip_grad_norm_(policy.parameters(), clip)
+        optimizer.step()
+        scheduler.step()
+        optimizer.zero_grad(set_to_none=True)
+        step += 1
+        window_loss, window_n = window_loss + loss.item(), window_n + 1
+        if step % settings.log_every == 0 or step == settings.steps:
+            now = time.time()
+            row = {"step": step, "loss": window_loss / window_n, "grad_norm": float(grad_norm),
+                   "lr": scheduler.get_last_lr()[0],
+                   "samples_per_s": window_n * settings.batch_size / max(now - window_start, 1e-9),
+                   "elapsed_s": elapsed_before + now - started}
+            log_rows.append(row)
+            bar.set_postfix(loss=f"{row['loss']:.4f}", samples_s=f"{row['samples_per_s']:.0f}")
+            window_start, window_loss, window_n = now, 0.0, 0
+        bar.update(1)
+        if step % settings.save_every == 0 or step == settings.steps:
+            _write_log(out, log_rows)
+            directory = get_step_checkpoint_dir(out, settings.steps, step)
+            model = accelerator.unwrap_model(policy)
+            pretrained = directory / "pretrained_model"
+            model.save_pretrained(pretrained)
+            preprocessor.save_pretrained(pretrained)
+            postprocessor.save_pretrained(pretrained)
+            save_training_state(directory, step, optimizer, scheduler, batch_size=settings.batch_size)
+            update_last_checkpoint(directory)
+    bar.close()
+    _write_log(out, log_rows)
+    plot_loss(out)
+    return _last_checkpoint(out) / "pretrained_model"
+
+
+def _unit(n: int) -> dict:
+    return {"mean": torch.zeros(n), "std": torch.ones(n)}
+
+
+def _read_log(out: Path, up_to: int) -> list[dict]:
+    path = out / LOG
+    if not path.exists():
+        return []
+    with open(path) as f:
+        return [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f) if float(row["step"]) <= up_to]
+
+
+def _write_log(out: Path, rows: list[dict]) -> None:
+    lines = [",".join(LOG_FIELDS)] + [",".join(f"{r[k]:.6g}" for k in LOG_FIELDS) for r in rows]
+    write_text_atomically(out / LOG, "\n".join(lines) + "\n")
+
+
+def plot_loss(out: Path | str) -> Path | None:
+    """The loss curve (log scale) beside the learning rate: a diagnostic, not a result."""
+    from matplotlib.figure import Figure  # no pyplot: a notebook's backend stays as it is
+
+    out = Path(out)
+    rows = _read_log(out, up_to=10**12)
+    if not rows:
+        return None
+    fig = Figure(figsize=(6, 3.2))
+    ax = fig.subplots()
+    ax.semilogy([r["step"] for r in rows], [r["loss"] for r in rows], label="training loss")
+    ax.set_xlabel("step")
+    ax.set_ylabel("loss (normalised actions)")
+    twin = ax.twinx()
+    twin.plot([r["step"] for r in rows], [r["lr"] for r in rows], color="0.6", lw=1, label="lr")
+    twin.set_ylabel("learning rate", color="0.5")
+    ax.set_title("WOLF-VLA training (diagnostic: success is measured closed loop)", fontsize=9)
+    fig.tight_layout()
+    path = out / "loss.png"
+    fig.savefig(path, dpi=110)
+    return path
