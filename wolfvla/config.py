@@ -35,14 +35,18 @@ class VLAPreset:
     """How long WOLF-VLA trains on a preset (the settings of ``wolfvla train``).
 
     steps: optimiser steps at batch 32; save_every: checkpoint period (validation picks
-    among them); overrides: WolfVLAConfig fields changed from their defaults.
+    among them); validation_families: the families whose validation tasks choose the
+    checkpoint (None: every family); overrides: WolfVLAConfig fields changed from their
+    defaults. The small preset trains a from-scratch, CPU-sized model and takes a 3e-4
+    peak learning rate instead of the paper's 1e-4, which was set for fine-tuning a
+    pretrained 3B model.
     """
 
     steps: int = 30_000
     save_every: int = 5_000
     log_every: int = 50
     overrides: tuple[tuple[str, object], ...] = ()
-    validation_families: tuple[str, ...] | None = None  # None: every family
+    validation_families: tuple[str, ...] | None = None
 
 
 @dataclass(frozen=True)

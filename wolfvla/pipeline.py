@@ -108,6 +108,7 @@ def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references
     """The benchmark protocol for the reference policies (expert: must succeed; stand and
     zero: must fail) and the clone baseline, cloned from the dataset with and without
     its perturbed rollouts; unseen distances are measured against the dataset's plans."""
+    import shutil
     from dataclasses import replace
 
     from wolfvla.benchmark.policies import ExpertPolicy, StandPolicy, ZeroPolicy
@@ -124,6 +125,7 @@ def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references
         results[policy.name] = evaluate(policy, config, out_dir / "eval" / policy.name, references, progress=True,
                                         workers=workers, training=training)
     for name, nominal_only in (("clone", False), ("clone_nominal_only", True)):
+        shutil.rmtree(out_dir / "eval" / name, ignore_errors=True)  # retrained: no old episodes reused
         policy = train_clone(dataset, replace(preset.clone, nominal_only=nominal_only),
                              out=out_dir / "eval" / name / "clone.pt", progress=True)
         policy.name = name
@@ -152,7 +154,8 @@ def run_vla_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: 
     settings = TrainSettings(steps=preset.vla.steps, save_every=preset.vla.save_every,
                              log_every=preset.vla.log_every, cache_workers=workers)
     started = time.perf_counter()
-    shutil.rmtree(run, ignore_errors=True)
+    for stale in (run, out_dir / "eval" / "wolfvla"):  # a retrained policy must not inherit old episodes
+        shutil.rmtree(stale, ignore_errors=True)
     train_vla(dataset, run, settings, dict(preset.vla.overrides), cache_dir=out_dir / "cache")
     trained = time.perf_counter()
     selection = select_checkpoint(run, preset.benchmark, workers=workers, references_dir=references,
