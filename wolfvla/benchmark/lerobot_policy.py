@@ -32,12 +32,19 @@ def checkpoint_folder(path: Path | str) -> Path:
                      f"pretrained_model/ or in checkpoints/best|last/pretrained_model/)")
 
 
-def checkpoint_type(path: Path | str) -> str:
+def checkpoint_config(path: Path | str) -> dict:
+    """The checkpoint's LeRobot policy config; ValueError when it is not one."""
     folder = checkpoint_folder(path)
     try:
-        return json.loads((folder / CONFIG).read_text())["type"]
+        config = json.loads((folder / CONFIG).read_text())
+        config["type"]
     except (json.JSONDecodeError, KeyError) as exc:
         raise ValueError(f"{folder / CONFIG}: not a LeRobot policy config ({exc})") from None
+    return config
+
+
+def checkpoint_type(path: Path | str) -> str:
+    return checkpoint_config(path)["type"]
 
 
 class LeRobotCheckpointPolicy:
@@ -45,9 +52,9 @@ class LeRobotCheckpointPolicy:
 
     def __init__(self, path: Path | str, threads: int | None = None):
         self.path = checkpoint_folder(path)
-        self.name = checkpoint_type(self.path)
+        config = checkpoint_config(self.path)
+        self.name = config["type"]
         self.threads = threads
-        config = json.loads((self.path / CONFIG).read_text())
         self.needs_images = any(f.get("type") == "VISUAL" for f in config.get("input_features", {}).values())
         self._loaded = None
 

@@ -60,6 +60,12 @@ def language_key(texts: list[str]) -> str:
     return f"{digest}-language-{language_fingerprint()[:8]}-{VERSION}"
 
 
+def refresh_row(episode_start, frame, refresh_every: int):
+    """Vision row of the latest refresh at or before ``frame`` (frame < 0 reads the
+    episode's first); scalars or numpy arrays."""
+    return episode_start + np.maximum(frame, 0) // refresh_every
+
+
 @dataclass
 class FeatureCache:
     """A built cache: vision rows per episode's refresh frames, language per instruction."""
@@ -73,8 +79,7 @@ class FeatureCache:
     texts: list[str]
 
     def vision_row(self, episode: int, frame: int) -> int:
-        """The row of the latest refresh at or before ``frame`` (frame < 0 reads the first)."""
-        return self.episode_start[episode] + max(frame, 0) // self.refresh_every
+        return int(refresh_row(self.episode_start[episode], frame, self.refresh_every))
 
     def text_row(self, text: str) -> int:
         return self.texts.index(text)

@@ -17,7 +17,7 @@ import torch
 
 from wolfvla.dataset import schema
 from wolfvla.dataset.writer import read_episodes_table
-from wolfvla.policy.vla.cache import FeatureCache
+from wolfvla.policy.vla.cache import FeatureCache, refresh_row
 from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
 from wolfvla.policy.vla.modeling_wolfvla import LANGUAGE_MASK, LANGUAGE_STATES, NUMERIC_TAGS, VISION_FEATURES
 
@@ -50,8 +50,10 @@ def select_episodes(table: pd.DataFrame, nominal_only: bool = False, plans_per_f
 
 
 class CachedSamples:
-    def __init__(self, dataset: Path | str, cache: FeatureCache, config: WolfVLAConfig, stats: dict,
+    def __init__(self, dataset: Path | str, cache: FeatureCache, config: WolfVLAConfig, stats: dict | None = None,
                  episodes: pd.DataFrame | None = None, state_mode: str = "full"):
+        """``stats``: the normaliser's; without them, call ``normalise`` before ``batch``
+        (training computes them from ``raw_state`` and ``raw_action``)."""
         table = read_episodes_table(dataset) if episodes is None else episodes
         frames = read_frames(dataset)
         frames = frames[frames["episode_index"].isin(set(table["episode_index"]))].reset_index(drop=True)
@@ -64,9 +66,8 @@ class CachedSamples:
             state = np.stack([state_observation(s[:32], s[32:], state_mode) for s in state]).astype(np.float32)
         action = np.stack(frames[schema.ACTION_KEY].to_numpy()).astype(np.float32)
         self.raw_state, self.raw_action = state, action
-        s, a = stats[schema.STATE_KEY], stats[schema.ACTION_KEY]
-        self.state = torch.from_numpy((state - s["mean"].numpy()) / (s["std"].numpy() + NORMALISER_EPS))
-        self.action = torch.from_numpy((action - a["mean"].numpy()) / (a["std"].numpy() + NORMALISER_EPS))
+        if stats is not None:
+            self.normalise(stats)
         self.episode = frames["episode_index"].to_numpy()
         self.frame = frames["frame_index"].to_numpy()
         first = frames.groupby("episode_index").cumcount().to_numpy() == 0
@@ -83,8 +84,14 @@ class CachedSamples:
             self.numeric = torch.stack([by_episode[e] for e in self.episode])
         self.episodes = int(len(table))
 
+    def normalise(self, stats: dict) -> None:
+        """Scale states and actions as the saved preprocessor will (LeRobot's mean/std)."""
+        s, a = stats[schema.STATE_KEY], stats[schema.ACTION_KEY]
+        self.state = torch.from_numpy((self.raw_state - s["mean"].numpy()) / (s["std"].numpy() + NORMALISER_EPS))
+        self.action = torch.from_numpy((self.raw_action - a["mean"].numpy()) / (a["std"].numpy() + NORMALISER_EPS))
+
     def __len__(self) -> int:
-        return len(self.state)
+        return len(self.raw_state)
 
     def batch(self, index: torch.Tensor) -> dict[str, torch.Tensor]:
         i = index.numpy()
@@ -99,7 +106,7 @@ class CachedSamples:
             m = self.cache.refresh_every
             refresh = self.frame[i] - self.frame[i] % m
             offsets = np.array(self.config.frame_offsets)
-            rows = self.vision_start[i][:, None] + np.maximum(refresh[:, None] + offsets[None], 0) // m
+            rows = refresh_row(self.vision_start[i][:, None], refresh[:, None] + offsets[None], m)
             flat = np.sort(np.unique(rows))  # memmap reads in file order
             block = self.cache.vision[flat]
             out[VISION_FEATURES] = torch.from_numpy(np.ascontiguousarray(block))[torch.from_numpy(

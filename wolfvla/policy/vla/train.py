@@ -120,12 +120,9 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     episodes = select_episodes(read_episodes_table(dataset), settings.nominal_only, settings.plans_per_family,
                                settings.seed)
     torch.manual_seed(settings.seed)
-    width = config.robot_state_feature.shape[0]
-    probe = CachedSamples(dataset, cache, config, {"observation.state": _unit(width), "action": _unit(25)},
-                          episodes, settings.state)
-    stats = training_statistics(probe.raw_state, probe.raw_action)
-    samples = CachedSamples(dataset, cache, config, stats, episodes, settings.state)
-    del probe
+    samples = CachedSamples(dataset, cache, config, episodes=episodes, state_mode=settings.state)
+    stats = training_statistics(samples.raw_state, samples.raw_action)
+    samples.normalise(stats)
 
     policy = WolfVLAPolicy(config)
     preprocessor, postprocessor = make_wolfvla_pre_post_processors(config, stats)
@@ -186,10 +183,6 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     _write_log(out, log_rows)
     plot_loss(out)
     return _last_checkpoint(out) / "pretrained_model"
-
-
-def _unit(n: int) -> dict:
-    return {"mean": torch.zeros(n), "std": torch.ones(n)}
 
 
 def _read_log(out: Path, up_to: int) -> list[dict]:
