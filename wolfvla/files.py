@@ -8,10 +8,12 @@ from pathlib import Path
 
 
 def write_text_atomically(path: Path | str, text: str) -> Path:
-    """Write ``text`` to ``path`` via ``path.part``; creates the parent folder."""
+    """Write ``text`` to ``path`` via a temporary ``path.<pid>.part`` (this process's own,
+    so two writers of one cache entry never rename each other's file away); creates the
+    parent folder."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".part")
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.part")
     tmp.write_text(text)
     os.replace(tmp, path)
     return path

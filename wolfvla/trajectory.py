@@ -77,8 +77,10 @@ class Trajectory:
     def save(self, path: Path | str) -> Path:
         path = Path(path).with_suffix(".npz")
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp_npz = path.with_name(path.stem + ".part.npz")
-        tmp_json = path.with_name(path.stem + ".part.json")
+        # temporary names of this process only: two evaluations solving the same reference
+        # at once each write their own and the last rename wins (same content)
+        tmp_npz = path.with_name(f"{path.stem}.{os.getpid()}.part.npz")
+        tmp_json = path.with_name(f"{path.stem}.{os.getpid()}.part.json")
         try:
             np.savez_compressed(tmp_npz, **{name: getattr(self, name) for name in ARRAYS})
             tmp_json.write_text(json.dumps(self.metadata(), indent=1, default=_jsonable))

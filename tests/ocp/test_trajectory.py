@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -57,3 +58,26 @@ def test_cli_bad_input_exits_2_without_file(tmp_path):
         assert result.returncode == 2, (args, result.stderr)
         assert "error" in result.stderr
         assert not list(tmp_path.iterdir())
+
+
+def test_two_processes_saving_one_trajectory_do_not_collide(tmp_path):
+    """Two evaluations may solve the same reference at once: each writes under its own
+    temporary name, and both saves succeed."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(2) as pool:
+        paths = pool.starmap(_save_small, [(str(tmp_path / "same"), i) for i in range(6)])
+    assert set(paths) == {str(tmp_path / "same.npz")}
+    assert not list(tmp_path.glob("*.part*"))
+
+
+def _save_small(path: str, seed: int) -> str:
+    n = 40
+    traj = Trajectory(family="squat", params={"height": 0.8}, seed=0, dt=0.03, t=np.arange(n) * 0.03,
+                      q=np.full((n, 32), float(seed)), v=np.zeros((n, 31)), tau=np.zeros((n - 1, 25)),
+                      K=np.zeros((n - 1, 25, 62)), contacts=np.ones((n, 2), bool), feet_ref=np.zeros((n, 2, 4)),
+                      com_ref=np.zeros((n - 1, 3)), forces=np.zeros((n - 1, 2, 6)), report={"accepted": True})
+    for _ in range(20):
+        traj.save(path)
+    return str(Path(path).with_suffix(".npz"))
