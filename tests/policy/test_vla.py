@@ -84,6 +84,30 @@ def test_overfits_one_batch(head):
     assert (chunk - batch["action"]).abs().mean() < (0.25 if head == "flow" else 0.1)
 
 
+def test_state_conditioning_reaches_every_block_only_when_asked():
+    """``token+adaln`` adds the state to the flow-time modulation; ``token`` (GR00T) keeps
+    the state a sequence token only. With the expert's self-attention blocks cut out
+    (every block cross-attends), only the AdaLN route can carry the state."""
+    with pytest.raises(ValueError, match="state_conditioning"):
+        small_config(state_conditioning="film")
+    outputs = {}
+    for mode in ("token", "token+adaln"):
+        torch.manual_seed(0)
+        policy = WolfVLAPolicy(small_config(state_conditioning=mode))
+        for block in policy.expert.blocks:
+            block.cross = True
+        for block in [*policy.expert.blocks, policy.expert.norm_out]:  # AdaLN starts at zero: open it
+            norm = block.norm1 if hasattr(block, "norm1") else block
+            torch.nn.init.normal_(norm.modulation[1].weight, std=0.5)
+        batch = synthetic_batch(policy.config, b=2)
+        other = {**batch, "observation.state": batch["observation.state"] + 1.0}
+        tau = torch.full((2,), 0.5)
+        run = [policy.expert(batch["action"], tau, policy.expert.state_token(b["observation.state"]),
+                             *policy.vision_language(b)) for b in (batch, other)]
+        outputs[mode] = (run[0] - run[1]).abs().max().item()
+    assert outputs["token"] < 1e-6 < 1e-3 < outputs["token+adaln"]
+
+
 def test_padded_chunk_steps_do_not_count():
     torch.manual_seed(0)
     config = small_config(head="regression")

@@ -18,6 +18,7 @@ from lerobot.optim import AdamWConfig
 from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 
 HEADS = ("flow", "regression")
+STATE_CONDITIONING = ("token", "token+adaln")
 TIME_SCHEDULES = ("beta", "uniform")
 
 
@@ -33,6 +34,10 @@ class WolfVLAConfig(PreTrainedConfig):
     time_schedule: ``beta`` (GR00T: tau = 0.999 (1 - u), u ~ Beta(1.5, 1)) or ``uniform``
     (the paper's literal tau ~ U(0, 1)).
     numeric_tags: also feed the tags' parsed numbers as Fourier-feature tokens (not in the paper).
+    state_conditioning: ``token`` (GR00T: the state is one token of the expert's
+    self-attention) or ``token+adaln`` (also added to the flow-time embedding that
+    modulates every block, as DiT conditions on its class label: each action token then
+    reads the state in every block, not only through attention; not in the paper).
     temporal_ensemble_coeff: ACT-style exponential weights over overlapping chunks (None: off).
     """
 
@@ -62,6 +67,7 @@ class WolfVLAConfig(PreTrainedConfig):
     expert_layers: int = 6
     feedforward_mult: int = 2
     dropout: float = 0.0
+    state_conditioning: str = "token"
 
     # flow matching
     head: str = "flow"
@@ -86,6 +92,8 @@ class WolfVLAConfig(PreTrainedConfig):
         super().__post_init__()
         if self.head not in HEADS:
             raise ValueError(f"head must be one of {HEADS}, got {self.head!r}")
+        if self.state_conditioning not in STATE_CONDITIONING:
+            raise ValueError(f"state_conditioning must be one of {STATE_CONDITIONING}, got {self.state_conditioning!r}")
         if self.time_schedule not in TIME_SCHEDULES:
             raise ValueError(f"time_schedule must be one of {TIME_SCHEDULES}, got {self.time_schedule!r}")
         if not 1 <= self.n_action_steps <= self.chunk_size:

@@ -85,7 +85,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
             LANGUAGE_DIM, numeric_dim, config.num_heads, config.adapter_layers, config.feedforward_mult,
             config.dropout)
         self.expert = ActionExpert(config.hidden_dim, action_dim, state_dim, config.chunk_size, config.num_heads,
-                                   config.expert_layers, config.feedforward_mult, config.dropout)
+                                   config.expert_layers, config.feedforward_mult, config.dropout,
+                                   state_in_adaln=config.state_conditioning == "token+adaln")
         self.encoders = FrozenEncoders(config.device or "cpu")
         self._language_cache: dict[str, tuple[Tensor, Tensor]] = {}
         self.reset()

@@ -111,9 +111,11 @@ class ActionExpert(nn.Module):
     """D_act: a DiT over [state token, H action tokens] conditioned on the flow time."""
 
     def __init__(self, dim: int, action_dim: int, state_dim: int, horizon: int, heads: int, layers: int,
-                 ff_mult: int, dropout: float):
+                 ff_mult: int, dropout: float, state_in_adaln: bool = False):
         super().__init__()
         self.dim = dim
+        # the state beside the flow time in every block's AdaLN (DiT's class-label route)
+        self.state_condition = nn.Linear(dim, dim) if state_in_adaln else None
         self.state = nn.Sequential(nn.Linear(state_dim, dim), nn.SiLU(), nn.Linear(dim, dim))
         # GR00T's action encoder: W1(a) joined with the time features, W2, swish, W3
         self.action_in = nn.Linear(action_dim, dim)
@@ -134,6 +136,8 @@ class ActionExpert(nn.Module):
         """Velocity (or, for the regression head, the actions) [B, H, A]."""
         features = sinusoidal(tau, self.dim)
         time = self.time(features)
+        if self.state_condition is not None:
+            time = time + self.state_condition(state_token[:, 0])
         a = self.action_in(noisy_actions)
         a = torch.cat([a, features[:, None].expand(-1, a.shape[1], -1)], dim=-1)
         a = self.action_out_proj(nn.functional.silu(self.action_time(a))) + self.action_position[None]
