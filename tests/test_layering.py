@@ -24,6 +24,8 @@ def _imported_after(module: str) -> set[str]:
     ("wolfvla.policy.clone.modeling_clone", ("wolfvla.benchmark", "wolfvla.task", "wolfvla.env.wolfvla_env")),
     ("wolfvla.policy.vla.modeling_wolfvla", ("wolfvla.benchmark", "wolfvla.task", "wolfvla.env.wolfvla_env")),
     ("wolfvla.policy.vla.train", ("wolfvla.benchmark", "wolfvla.task", "wolfvla.env.wolfvla_env")),
+    ("wolfvla.policy.lerobot_baselines", ("wolfvla.benchmark", "wolfvla.task", "wolfvla.env.wolfvla_env")),
+    ("wolfvla.reports.tables", ("wolfvla.benchmark", "wolfvla.policy", "wolfvla.env.wolfvla_env")),
     ("wolfvla.dataset.frames", ("wolfvla.generate", "wolfvla.benchmark", "wolfvla.policy")),
 ])
 def test_lower_layers_do_not_import_upper_ones(module, forbidden):

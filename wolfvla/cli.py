@@ -189,8 +189,13 @@ def _cmd_evaluate(args) -> int:
         kwargs = {"config": CloneConfig(nominal_only=args.nominal_only),
                   "out": Path(args.out) / "clone.pt", "progress": True}
     if args.policy not in BUILT_IN:
-        kwargs = {"threads": 1 if args.workers > 1 else None}
-    policy = make_policy(args.policy, dataset=args.dataset, checkpoint=args.checkpoint, **kwargs)
+        kwargs = {"threads": 1 if args.workers > 1 else None, "overrides": _parse_settings(args.policy_set or [])}
+    elif args.policy_set:
+        raise UsageError("--policy-set applies to LeRobot checkpoints, not to built-in policies")
+    try:
+        policy = make_policy(args.policy, dataset=args.dataset, checkpoint=args.checkpoint, **kwargs)
+    except ValueError as exc:  # not a checkpoint, or a setting it does not have
+        raise UsageError(str(exc)) from None
     training = None
     if args.dataset:
         from wolfvla.benchmark.unseen import dataset_parameters
@@ -244,6 +249,8 @@ def _cmd_train(args) -> int:
         policy = train_clone(dataset, config, out=out / "clone.pt", progress=True)
         print(json.dumps({"checkpoint": str(out / "clone.pt"), **policy.meta}))
         return 0
+    if args.policy != "wolfvla":
+        return _train_baseline(args, preset, dataset, out, overrides)
     from wolfvla.policy.vla.train import TrainSettings, train_vla
 
     try:
@@ -251,9 +258,30 @@ def _cmd_train(args) -> int:
                                  log_every=preset.vla.log_every, seed=args.seed, nominal_only=args.nominal_only,
                                  plans_per_family=args.plans_per_family, image=args.image == "on",
                                  state=args.state,
-                                 batch_size=args.batch_size)
+                                 batch_size=args.batch_size or 32)
         overrides = {**dict(preset.vla.overrides), **overrides}
         checkpoint = train_vla(dataset, out, settings, overrides, resume=args.resume, cache_dir=args.cache)
+    except (ValueError, FileExistsError) as exc:
+        raise UsageError(str(exc)) from None
+    print(json.dumps({"checkpoint": str(checkpoint)}))
+    return 0
+
+
+def _train_baseline(args, preset, dataset: Path, out: Path, overrides: dict) -> int:
+    """ACT or Diffusion from scratch, or a pretrained VLA from --pretrained, by lerobot-train."""
+    from wolfvla.policy.lerobot_baselines import BaselineSettings, train_baseline
+
+    chosen = preset.baselines
+    budget = args.budget_minutes if args.budget_minutes is not None else (None if args.steps else chosen.budget_minutes)
+    try:
+        settings = BaselineSettings(steps=args.steps or chosen.steps, batch_size=args.batch_size or chosen.batch_size,
+                                    seed=args.seed, save_every=args.save_every or chosen.save_every,
+                                    log_every=chosen.log_every,
+                                    overrides={**chosen.policy_overrides(args.policy), **overrides})
+        if budget is not None and budget <= 0:
+            raise ValueError("--budget-minutes must be positive")
+        checkpoint = train_baseline(args.policy, dataset, out, settings, resume=args.resume,
+                                    pretrained=args.pretrained, budget_s=None if budget is None else 60 * budget)
     except (ValueError, FileExistsError) as exc:
         raise UsageError(str(exc)) from None
     print(json.dumps({"checkpoint": str(checkpoint)}))
@@ -422,6 +450,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--policy", required=True, metavar="NAME|PATH",
                           help=f"a built-in policy ({', '.join(BUILT_IN)}) or any LeRobot checkpoint folder "
                                "(pretrained_model/, or a training run's --out: its last checkpoint)")
+    evaluate.add_argument("--policy-set", nargs="*", metavar="KEY=VALUE",
+                          help="inference settings of a LeRobot checkpoint, e.g. n_action_steps=1 "
+                               "temporal_ensemble_coeff=0.01 (ACT re-queried every step)")
     evaluate.add_argument("--dataset", help="dataset to clone from (--policy clone); also the training tasks "
                                             "each episode's unseen distance is measured against")
     evaluate.add_argument("--checkpoint", help="a saved clone policy (clone.pt)")
@@ -451,7 +482,13 @@ def build_parser() -> argparse.ArgumentParser:
     train = sub.add_parser("train", help="train a policy on a dataset (LeRobot checkpoint layout)",
                            description="WOLF-VLA by the paper's recipe from the encoders' feature cache, or the "
                                        "clone baseline. Checkpoints under OUT/checkpoints/<step>/pretrained_model.")
-    train.add_argument("--policy", default="wolfvla", choices=["wolfvla", "clone"])
+    train.add_argument("--policy", default="wolfvla",
+                       choices=["wolfvla", "clone", "act", "diffusion", "pi05", "smolvla", "groot"],
+                       help="act, diffusion: LeRobot's own, from scratch; pi05, smolvla, groot: from --pretrained")
+    train.add_argument("--pretrained", metavar="DIR", help="local weights of pi05, smolvla or groot (nothing is "
+                                                           "downloaded)")
+    train.add_argument("--budget-minutes", type=float, help="act, diffusion: the steps that fill this training "
+                                                            "wall-clock, timed by a short calibration run")
     train.add_argument("--preset", default="tiny", choices=sorted(PRESETS), help="sets the training steps")
     train.add_argument("--dataset", required=True, metavar="DIR")
     train.add_argument("--out", required=True, metavar="DIR")
@@ -460,7 +497,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="policy settings, e.g. head=regression num_inference_steps=10 numeric_tags=true")
     train.add_argument("--steps", type=int, help="optimiser steps (default: the preset's)")
     train.add_argument("--save-every", type=int, help="checkpoint period in steps (default: the preset's)")
-    train.add_argument("--batch-size", type=int, default=32)
+    train.add_argument("--batch-size", type=int, help="default: 32 for wolfvla, the preset's for the baselines")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--nominal-only", action="store_true", help="train on the nominal rollouts only (no DART)")
     train.add_argument("--plans-per-family", type=int, help="train on this many plans per family (data scaling)")

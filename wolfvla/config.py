@@ -50,6 +50,36 @@ class VLAPreset:
 
 
 @dataclass(frozen=True)
+class BaselinePreset:
+    """How LeRobot trains the ACT and Diffusion baselines on a preset.
+
+    steps: optimiser steps when no wall-clock budget is given; budget_minutes: the
+    training wall-clock that sets the steps instead (WOLF-VLA's CPU budget on small);
+    batch_size: LeRobot's default for ACT (8); overrides: per policy type, LeRobot config
+    fields beyond the 33 Hz chunking (the tiny preset shrinks the networks to seconds).
+    """
+
+    steps: int = 2_000
+    budget_minutes: float | None = None
+    batch_size: int = 8
+    save_every: int = 500
+    log_every: int = 50
+    overrides: tuple[tuple[str, tuple[tuple[str, object], ...]], ...] = ()
+
+    def policy_overrides(self, policy: str) -> dict:
+        return dict(dict(self.overrides).get(policy, ()))
+
+
+TINY_BASELINES = BaselinePreset(
+    steps=2, batch_size=2, save_every=2, log_every=1,
+    overrides=(("act", (("dim_model", 32), ("n_heads", 2), ("dim_feedforward", 64), ("n_encoder_layers", 1),
+                        ("n_vae_encoder_layers", 1), ("chunk_size", 8), ("n_action_steps", 8))),
+               ("diffusion", (("down_dims", (16, 32)), ("horizon", 8), ("n_action_steps", 4),
+                              ("drop_n_last_frames", 3), ("diffusion_step_embed_dim", 16),
+                              ("spatial_softmax_num_keypoints", 8), ("num_inference_steps", 4)))))
+
+
+@dataclass(frozen=True)
 class Preset:
     """Everything the main job needs, one field per pipeline stage."""
 
@@ -59,6 +89,7 @@ class Preset:
     benchmark: str = "tiny"  # wolfvla.benchmark.protocol.BENCHMARK_PRESETS
     clone: CloneConfig = field(default_factory=CloneConfig)
     vla: VLAPreset = field(default_factory=VLAPreset)
+    baselines: BaselinePreset = field(default_factory=BaselinePreset)
 
 
 PRESETS: dict[str, Preset] = {
@@ -66,12 +97,14 @@ PRESETS: dict[str, Preset] = {
     "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0),
                    dataset=DatasetConfig(plans_per_family=1, perturbed_per_plan=2, horizon="S",
                                          repo_id="wolfvla/tiny"),
-                   vla=VLAPreset(steps=300, save_every=150, log_every=25, validation_families=("squat",))),
+                   vla=VLAPreset(steps=300, save_every=150, log_every=25, validation_families=("squat",)),
+                   baselines=TINY_BASELINES),
     # hours on a CPU: 20 plans per family, two perturbed rollouts each (420 episodes)
     "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=20, perturbed_per_plan=2, chunk_size=5,
                                           repo_id="wolfvla/small"), benchmark="small",
-                    vla=VLAPreset(steps=30_000, save_every=5_000, overrides=(("optimizer_lr", 3e-4),))),
+                    vla=VLAPreset(steps=30_000, save_every=5_000, overrides=(("optimizer_lr", 3e-4),)),
+                    baselines=BaselinePreset(budget_minutes=120.0)),
     # paper scale, for a cluster (--backend ray): about 15,400 episodes
     "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=1100, perturbed_per_plan=1, chunk_size=10,

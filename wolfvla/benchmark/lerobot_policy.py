@@ -47,34 +47,64 @@ def checkpoint_type(path: Path | str) -> str:
     return checkpoint_config(path)["type"]
 
 
+def apply_overrides(config, overrides: dict) -> None:
+    """Sets inference settings on a loaded LeRobot config (``n_action_steps``,
+    ``temporal_ensemble_coeff``, ...) and re-runs its own checks; ValueError naming an
+    unknown key or the check that failed."""
+    for key, value in overrides.items():
+        if not hasattr(config, key):
+            raise ValueError(f"policy type {config.type} has no setting {key!r}")
+        setattr(config, key, value)
+    try:
+        config.__post_init__()
+    except (ValueError, NotImplementedError) as exc:
+        raise ValueError(f"{', '.join(f'{k}={v}' for k, v in overrides.items())}: {exc}") from None
+
+
+def load_config(path: Path | str, overrides: dict | None = None):
+    """The checkpoint's LeRobot config object (plugins registered), with ``overrides``."""
+    from lerobot.configs.policies import PreTrainedConfig
+    from lerobot.policies import factory  # noqa: F401  (registers LeRobot's own types: act, diffusion, ...)
+    from lerobot.utils.import_utils import register_third_party_plugins
+
+    import wolfvla.policy.vla.configuration_wolfvla  # noqa: F401  (type wolfvla, even without the plugin)
+
+    register_third_party_plugins()
+    config = PreTrainedConfig.from_pretrained(checkpoint_folder(path))
+    config.device = "cpu"
+    if overrides:
+        apply_overrides(config, overrides)
+    return config
+
+
 class LeRobotCheckpointPolicy:
     sees_reference = False
 
-    def __init__(self, path: Path | str, threads: int | None = None):
+    def __init__(self, path: Path | str, threads: int | None = None, overrides: dict | None = None):
+        """``overrides``: inference settings of the loaded config, e.g. ``n_action_steps=1``
+        and ``temporal_ensemble_coeff=0.01`` to re-query ACT every step; checked here."""
         self.path = checkpoint_folder(path)
         config = checkpoint_config(self.path)
-        self.name = config["type"]
+        self.overrides = dict(overrides or {})
+        if self.overrides:
+            load_config(self.path, self.overrides)  # a bad setting fails now, not in a worker
+        settings = ",".join(f"{k}={v}" for k, v in self.overrides.items())
+        self.name = config["type"] + (f"[{settings}]" if settings else "")
         self.threads = threads
         self.needs_images = any(f.get("type") == "VISUAL" for f in config.get("input_features", {}).values())
         self._loaded = None
 
     def __getstate__(self):  # worker processes load the checkpoint themselves
         return {"path": self.path, "name": self.name, "threads": self.threads, "needs_images": self.needs_images,
-                "_loaded": None}
+                "overrides": self.overrides, "_loaded": None}
 
     def _load(self):
         import torch
-        from lerobot.configs.policies import PreTrainedConfig
         from lerobot.policies.factory import get_policy_class, make_pre_post_processors
-        from lerobot.utils.import_utils import register_third_party_plugins
 
         if self.threads:
             torch.set_num_threads(self.threads)
-        import wolfvla.policy.vla.configuration_wolfvla  # noqa: F401  (type wolfvla, even without the plugin)
-
-        register_third_party_plugins()
-        config = PreTrainedConfig.from_pretrained(self.path)
-        config.device = "cpu"
+        config = load_config(self.path, self.overrides)
         policy = get_policy_class(config.type).from_pretrained(self.path, config=config)
         pre, post = make_pre_post_processors(config, pretrained_path=str(self.path),
                                              preprocessor_overrides={"device_processor": {"device": "cpu"}})

@@ -115,3 +115,34 @@ def table_success(table: pd.DataFrame, policy: str, per_task: bool) -> tuple[str
     latex += [" & ".join(r) + r" \\" for r in rows]
     latex += [r"\bottomrule", r"\end{tabular}"]
     return "\n".join(markdown), "\n".join(latex)
+
+
+def comparison_table(measured: dict[str, pd.DataFrame], published: dict | None = None,
+                     families: tuple[str, ...] | None = None) -> tuple[str, str]:
+    """Table II's layout for several policies: the "All" success (stairs: soft success)
+    per S/M/L x {No Dist., Dist.} and the average, one row per measured policy
+    (``aggregate.csv`` tables) then the paper's published rows, marked. ``families``
+    restricts the average to those tasks (the paper's four, say); cells a policy was not
+    evaluated on read "-"."""
+    from wolfvla.reports.published import SETTINGS as PUBLISHED_SETTINGS, TABLE_II_ALL
+
+    published = TABLE_II_ALL if published is None else published
+    header = ["Policy"] + [f"{h} {'Dist.' if d else 'No Dist.'}" for h in HORIZONS for d in SETTINGS] + ["Avg. Succ."]
+    rows = []
+    for label, table in measured.items():
+        chosen = [f for f in ABBREVIATIONS if f in set(table["family"]) and (families is None or f in families)]
+        values = [[np.nan if (row := _cell(table, f, h, d)) is None else
+                   (row["soft_success"] if f in STAIRS else row["success"]) for h in HORIZONS for d in SETTINGS]
+                  for f in chosen]
+        means = _nanmean(values, axis=0) if values else [np.nan] * len(header[1:-1])
+        rows.append([label] + [_fmt(float(m)) for m in means] + [_fmt(float(_nanmean(means)))])
+    for label, (cells, average) in published.items():
+        rows.append([label] + [_fmt(cells.get(k)) for k in PUBLISHED_SETTINGS] + [_fmt(average)])
+    markdown = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    markdown += ["| " + " | ".join(r) + " |" for r in rows]
+    latex = [r"\begin{tabular}{lccccccc}", r"\toprule",
+             r"& \multicolumn{2}{c}{\textbf{S}} & \multicolumn{2}{c}{\textbf{M}} & \multicolumn{2}{c}{\textbf{L}} & \textbf{Avg.} \\",
+             r"\textbf{Policy} & No Dist. & Dist. & No Dist. & Dist. & No Dist. & Dist. & Succ. \\", r"\midrule"]
+    latex += [" & ".join(c.replace("_", r"\_") for c in r) + r" \\" for r in rows]
+    latex += [r"\bottomrule", r"\end{tabular}"]
+    return "\n".join(markdown), "\n".join(latex)
