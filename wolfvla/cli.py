@@ -237,6 +237,8 @@ def _cmd_train(args) -> int:
     if out.exists() and not out.is_dir():
         raise UsageError(f"--out {out} exists and is not a folder")
     overrides = _parse_settings(args.set or [])
+    if args.policy in ("wolfvla", "clone") and (args.pretrained or args.budget_minutes is not None):
+        raise UsageError(f"--pretrained and --budget-minutes apply to the LeRobot baselines, not to {args.policy}")
     if args.policy == "clone":
         from dataclasses import replace
 
@@ -271,6 +273,14 @@ def _train_baseline(args, preset, dataset: Path, out: Path, overrides: dict) -> 
     """ACT or Diffusion from scratch, or a pretrained VLA from --pretrained, by lerobot-train."""
     from wolfvla.policy.lerobot_baselines import BaselineSettings, train_baseline
 
+    unused = [flag for flag, given in (("--nominal-only", args.nominal_only), ("--plans-per-family", args.plans_per_family),
+                                       ("--image off", args.image == "off"), ("--state proprio", args.state == "proprio"),
+                                       ("--cache", args.cache)) if given]
+    if unused:
+        raise UsageError(f"{', '.join(unused)}: WOLF-VLA's settings; --policy {args.policy} trains on the whole "
+                         "dataset as LeRobot reads it")
+    if args.pretrained and args.policy not in ("pi05", "smolvla", "groot"):
+        raise UsageError(f"--pretrained applies to pi05, smolvla and groot; {args.policy} starts from scratch")
     chosen = preset.baselines
     budget = args.budget_minutes if args.budget_minutes is not None else (None if args.steps else chosen.budget_minutes)
     try:

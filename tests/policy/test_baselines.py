@@ -116,3 +116,24 @@ def test_lerobot_eval_runs_the_act_baseline_in_the_wolfvla_env(tiny_act, tmp_pat
         capture_output=True, text=True, timeout=600)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "pc_success" in result.stderr + result.stdout
+
+
+@pytest.mark.parametrize("argv,names", [
+    (["--policy", "act", "--nominal-only"], ["--nominal-only", "act"]),
+    (["--policy", "diffusion", "--image", "off"], ["--image off"]),
+    (["--policy", "act", "--pretrained", "somewhere"], ["--pretrained", "from scratch"]),
+    (["--policy", "wolfvla", "--budget-minutes", "5"], ["--budget-minutes", "wolfvla"]),
+])
+def test_train_refuses_flags_that_do_not_apply(tiny_dataset_stub, argv, names, capsys):
+    out = tiny_dataset_stub.parent / "run"
+    assert main(["train", *argv, "--dataset", str(tiny_dataset_stub), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert all(name in err for name in names) and not out.exists()
+
+
+@pytest.fixture
+def tiny_dataset_stub(tmp_path):
+    """Enough of a dataset folder to pass the path check (the flags fail before reading it)."""
+    (tmp_path / "dataset" / "meta").mkdir(parents=True)
+    (tmp_path / "dataset" / "meta" / "info.json").write_text("{}")
+    return tmp_path / "dataset"
