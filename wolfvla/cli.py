@@ -294,6 +294,9 @@ def _train_baseline(args, preset, dataset: Path, out: Path, overrides: dict) -> 
                                     pretrained=args.pretrained, budget_s=None if budget is None else 60 * budget)
     except (ValueError, FileExistsError) as exc:
         raise UsageError(str(exc)) from None
+    except RuntimeError as exc:  # lerobot-train itself failed: its output's tail, no traceback of ours
+        print(f"wolfvla train: {exc}", file=sys.stderr)
+        return 1
     print(json.dumps({"checkpoint": str(checkpoint)}))
     return 0
 

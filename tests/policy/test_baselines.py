@@ -137,3 +137,11 @@ def tiny_dataset_stub(tmp_path):
     (tmp_path / "dataset" / "meta").mkdir(parents=True)
     (tmp_path / "dataset" / "meta" / "info.json").write_text("{}")
     return tmp_path / "dataset"
+
+
+def test_a_setting_lerobot_does_not_know_fails_cleanly(tiny_dataset_stub, capsys):
+    out = tiny_dataset_stub.parent / "run"
+    code = main(["train", "--policy", "act", "--preset", "tiny", "--set", "bogus_key=1",
+                 "--dataset", str(tiny_dataset_stub), "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 1 and "lerobot-train failed" in err and "bogus_key" in err and not out.exists()
