@@ -271,7 +271,7 @@ def _cmd_train(args) -> int:
 
 def _train_baseline(args, preset, dataset: Path, out: Path, overrides: dict) -> int:
     """ACT or Diffusion from scratch, or a pretrained VLA from --pretrained, by lerobot-train."""
-    from wolfvla.policy.lerobot_baselines import BaselineSettings, train_baseline
+    from wolfvla.policy.lerobot_baselines import PRETRAINED, BaselineSettings, train_baseline
 
     unused = [flag for flag, given in (("--nominal-only", args.nominal_only), ("--plans-per-family", args.plans_per_family),
                                        ("--image off", args.image == "off"), ("--state proprio", args.state == "proprio"),
@@ -279,8 +279,8 @@ def _train_baseline(args, preset, dataset: Path, out: Path, overrides: dict) -> 
     if unused:
         raise UsageError(f"{', '.join(unused)}: WOLF-VLA's settings; --policy {args.policy} trains on the whole "
                          "dataset as LeRobot reads it")
-    if args.pretrained and args.policy not in ("pi05", "smolvla", "groot"):
-        raise UsageError(f"--pretrained applies to pi05, smolvla and groot; {args.policy} starts from scratch")
+    if args.pretrained and args.policy not in PRETRAINED:
+        raise UsageError(f"--pretrained applies to {', '.join(PRETRAINED)}; {args.policy} starts from scratch")
     chosen = preset.baselines
     budget = args.budget_minutes if args.budget_minutes is not None else (None if args.steps else chosen.budget_minutes)
     try:
@@ -495,8 +495,9 @@ def build_parser() -> argparse.ArgumentParser:
     train = sub.add_parser("train", help="train a policy on a dataset (LeRobot checkpoint layout)",
                            description="WOLF-VLA by the paper's recipe from the encoders' feature cache, or the "
                                        "clone baseline. Checkpoints under OUT/checkpoints/<step>/pretrained_model.")
-    train.add_argument("--policy", default="wolfvla",
-                       choices=["wolfvla", "clone", "act", "diffusion", "pi05", "smolvla", "groot"],
+    from wolfvla.policy.lerobot_baselines import PRETRAINED, SCRATCH
+
+    train.add_argument("--policy", default="wolfvla", choices=["wolfvla", "clone", *SCRATCH, *PRETRAINED],
                        help="act, diffusion: LeRobot's own, from scratch; pi05, smolvla, groot: from --pretrained")
     train.add_argument("--pretrained", metavar="DIR", help="local weights of pi05, smolvla or groot (nothing is "
                                                            "downloaded)")

@@ -81,20 +81,30 @@ def _value(value) -> str:
     return str(value)
 
 
+def check_known(policy: str) -> None:
+    """ValueError naming the baselines when ``policy`` is none of them."""
+    if policy not in SCRATCH + PRETRAINED:
+        raise ValueError(f"unknown baseline {policy!r}; from scratch: {', '.join(SCRATCH)}; "
+                         f"from local weights: {', '.join(PRETRAINED)}")
+
+
+def lerobot_train(*arguments: str) -> list[str]:
+    """A ``lerobot-train`` command line (its Python entry point, this interpreter)."""
+    return [sys.executable, "-m", "lerobot.scripts.lerobot_train", *arguments]
+
+
 def policy_arguments(policy: str, overrides: dict | None = None, pretrained: Path | None = None) -> list[str]:
     """The ``--policy.*`` arguments of one baseline."""
+    check_known(policy)
     if policy in SCRATCH:
         settings = {"pretrained_backbone_weights": None, **CHUNKS_33HZ[policy], **(overrides or {})}
         head = [f"--policy.type={policy}"]
-    elif policy in PRETRAINED:
+    else:
         if pretrained is None:
             raise ValueError(f"--policy {policy} needs --pretrained DIR (its weights; nothing is downloaded)")
         settings = dict(overrides or {})
         head = ([f"--policy.type=groot", f"--policy.base_model_path={pretrained}"] if policy == "groot"
                 else [f"--policy.path={pretrained}"])
-    else:
-        raise ValueError(f"unknown baseline {policy!r}; from scratch: {', '.join(SCRATCH)}; "
-                         f"from local weights: {', '.join(PRETRAINED)}")
     return head + ["--policy.push_to_hub=false"] + [f"--policy.{k}={_value(v)}" for k, v in settings.items()]
 
 
@@ -123,13 +133,12 @@ def lerobot_train_command(policy: str, dataset: Path, out: Path, settings: Basel
     """The ``lerobot-train`` command line of a fresh run."""
     dataset = Path(dataset).resolve()
     device = device or _device()
-    return [sys.executable, "-m", "lerobot.scripts.lerobot_train",
-            f"--dataset.repo_id=local/{dataset.name}", f"--dataset.root={dataset}",
-            *policy_arguments(policy, settings.overrides, pretrained), f"--policy.device={device}",
-            f"--steps={settings.steps}", f"--batch_size={settings.batch_size}", f"--seed={settings.seed}",
-            f"--save_freq={settings.save_every}", f"--log_freq={settings.log_every}",
-            f"--num_workers={settings.num_workers}", f"--output_dir={Path(out).resolve()}",
-            "--wandb.enable=false"]
+    return lerobot_train(f"--dataset.repo_id=local/{dataset.name}", f"--dataset.root={dataset}",
+                         *policy_arguments(policy, settings.overrides, pretrained), f"--policy.device={device}",
+                         f"--steps={settings.steps}", f"--batch_size={settings.batch_size}", f"--seed={settings.seed}",
+                         f"--save_freq={settings.save_every}", f"--log_freq={settings.log_every}",
+                         f"--num_workers={settings.num_workers}", f"--output_dir={Path(out).resolve()}",
+                         "--wandb.enable=false")
 
 
 def _device() -> str:
@@ -189,10 +198,9 @@ def train_baseline(policy: str, dataset: Path | str, out: Path | str, settings: 
     dataset, out = Path(dataset), Path(out)
     if not (dataset / "meta" / "info.json").is_file():
         raise ValueError(f"{dataset} is not a LeRobot dataset (no meta/info.json)")
+    check_known(policy)
     if policy in PRETRAINED:
         pretrained = check_pretrained(policy, pretrained)
-    elif policy not in SCRATCH:
-        policy_arguments(policy)  # the error naming the baselines
     last = out / "checkpoints" / "last" / "pretrained_model"
     started = time.perf_counter()
     if resume:
@@ -200,8 +208,7 @@ def train_baseline(policy: str, dataset: Path | str, out: Path | str, settings: 
             raise ValueError(f"--resume: {out} has no checkpoint to resume from")
         record = (json.loads((out / RUN_FILE).read_text()) if (out / RUN_FILE).is_file()
                   else {"policy": policy, "dataset": str(dataset)})
-        command = [sys.executable, "-m", "lerobot.scripts.lerobot_train",
-                   f"--config_path={(last / 'train_config.json').resolve()}", "--resume=true"]
+        command = lerobot_train(f"--config_path={(last / 'train_config.json').resolve()}", "--resume=true")
     else:
         if out.exists():
             raise FileExistsError(f"{out} exists; choose a new --out or pass --resume")
