@@ -131,6 +131,28 @@ def test_pushes_move_the_robot(references):
     assert pushed > 0.1 > calm  # 150 N for 0.09 s: about 0.2 m/s
 
 
+def test_safety_meter_counts_saturation_and_energy(references, robot):
+    """Standing still breaks no limit and spends little; a target far past a joint's range
+    saturates its servo (the actuator is clamped, so the count is of demanded torque)."""
+    def meter_after(action):
+        env = gym.make("wolfvla/Squat-v0", horizon="S", image="off", references=references,
+                       start=NO_PERTURBATION).unwrapped
+        env.reset(seed=3)
+        for _ in range(10):
+            env.step(action)
+        return env.episode_record().safety.summary()
+
+    still = meter_after(np.zeros(25))
+    assert still["steps"] == 10 and still["energy_per_m"] is None  # the base did not travel
+    assert still["position_violations"] == still["velocity_violations"] == still["torque_violations"] == 0
+    assert 0 < still["torque_worst_ratio"] < 1 and still["energy_j"] < 20
+    shove = np.zeros(25)
+    shove[robot.actuated_joints.index("ALShoulder1")] = 3.0  # 3 rad past the measured shoulder angle
+    pushed = meter_after(shove)
+    assert pushed["torque_violations"] > 0 and pushed["torque_worst_ratio"] > 1
+    assert pushed["energy_j"] > still["energy_j"]
+
+
 @pytest.mark.parametrize("action,match", [(np.zeros(24), "25 delta"), (np.full(25, np.nan), "NaN"),
                                           (np.zeros((2, 25)), "25 delta")])
 def test_bad_actions_raise(references, action, match):

@@ -251,6 +251,7 @@ def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: 
                                    if training is not None else None),
         "rom_steps": step_roms(np.array(episode.q), episode.robot, terrain),
         "rom_reference_steps": step_roms(reference.q, episode.robot, terrain),
+        "safety": episode.safety.summary(),
         "wall_s": round(time.perf_counter() - start, 3),
     }
     env.close()

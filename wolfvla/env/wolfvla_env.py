@@ -35,6 +35,7 @@ from wolfvla.scene.mjcf import build_robot
 from wolfvla.scene.tasks import Task
 from wolfvla.sim.action import ACTION_DIM
 from wolfvla.sim.render import EgoCamera
+from wolfvla.sim.safety import SafetyMeter
 from wolfvla.sim.world import World, all_finite
 from wolfvla.task.pushes import Push, PushConfig, push_schedule
 from wolfvla.task.references import ReferenceCache, evaluation_task
@@ -59,6 +60,7 @@ class EpisodeRecord:
     pushes: list[Push]
     q: list[np.ndarray] = field(default_factory=list)  # the measured configuration, every step
     robot: object = None
+    safety: SafetyMeter | None = None  # joint limits and energy, every step
 
 
 class WolfVLAEnv(gym.Env):
@@ -120,7 +122,8 @@ class WolfVLAEnv(gym.Env):
         self.world.reset(q0, np.zeros(robot.pin_model.nv))
         self._episode = EpisodeRecord(task, reference, task_seed, scene_seed,
                                       SuccessTracker(robot, reference, self.criteria), offsets,
-                                      push_schedule(self.push, rng, reference.knots), [q0], robot)
+                                      push_schedule(self.push, rng, reference.knots), [q0], robot,
+                                      SafetyMeter(self.world))
         self.steps = 0
         self.time_limit = int(self.time_limit_factor * reference.knots) + 33
         self.instruction = self._instruction(task, scene_seed)
@@ -141,6 +144,7 @@ class WolfVLAEnv(gym.Env):
         self.steps += 1
         q, v = world.state()
         episode.q.append(q)
+        episode.safety.update()
         tracker = episode.tracker
         tracker.update(q, v)
         terminated = tracker.succeeded or tracker.fell
