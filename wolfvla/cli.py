@@ -259,7 +259,7 @@ def _cmd_train(args) -> int:
         settings = TrainSettings(steps=args.steps or preset.vla.steps, save_every=args.save_every or preset.vla.save_every,
                                  log_every=preset.vla.log_every, seed=args.seed, nominal_only=args.nominal_only,
                                  plans_per_family=args.plans_per_family, image=args.image == "on",
-                                 state=args.state,
+                                 state=args.state, instruction=args.instruction,
                                  batch_size=args.batch_size or 32)
         overrides = {**dict(preset.vla.overrides), **overrides}
         checkpoint = train_vla(dataset, out, settings, overrides, resume=args.resume, cache_dir=args.cache)
@@ -275,7 +275,8 @@ def _train_baseline(args, preset, dataset: Path, out: Path, overrides: dict) -> 
 
     unused = [flag for flag, given in (("--nominal-only", args.nominal_only), ("--plans-per-family", args.plans_per_family),
                                        ("--image off", args.image == "off"), ("--state proprio", args.state == "proprio"),
-                                       ("--cache", args.cache)) if given]
+                                       ("--instruction", args.instruction != "tagged"), ("--cache", args.cache))
+              if given]
     if unused:
         raise UsageError(f"{', '.join(unused)}: WOLF-VLA's settings; --policy {args.policy} trains on the whole "
                          "dataset as LeRobot reads it")
@@ -299,6 +300,113 @@ def _train_baseline(args, preset, dataset: Path, out: Path, overrides: dict) -> 
         return 1
     print(json.dumps({"checkpoint": str(checkpoint)}))
     return 0
+
+
+def _cmd_ablate(args) -> int:
+    from dataclasses import replace
+
+    from wolfvla.config import get_preset
+    from wolfvla.results_layout import RunsLayout
+    from wolfvla.studies.ablations import VARIANTS, check_variants, run_ablations
+
+    preset = get_preset(args.preset)
+    layout = RunsLayout.for_preset(preset.name, args.runs)
+    dataset = Path(args.dataset) if args.dataset else layout.dataset
+    out = Path(args.out) if args.out else layout.ablations
+    ablations = preset.ablations
+    try:
+        variants = check_variants(args.variants or tuple(VARIANTS))
+        if args.budget_minutes is not None:
+            if args.budget_minutes <= 0:
+                raise ValueError("--budget-minutes must be positive")
+            ablations = replace(ablations, budget_minutes=args.budget_minutes)
+        if args.steps is not None:
+            if args.steps < 1 or args.budget_minutes is not None:
+                raise ValueError("--steps must be positive, and not given with --budget-minutes")
+            ablations = replace(ablations, budget_minutes=None, steps=args.steps)
+        if args.set:
+            ablations = replace(ablations, overrides=(*ablations.overrides, *_parse_settings(args.set).items()))
+        if args.episodes is not None:
+            if args.episodes < 1:
+                raise ValueError("--episodes must be at least 1")
+            ablations = replace(ablations, episodes=args.episodes)
+        if args.families:
+            ablations = replace(ablations, families=tuple(args.families))
+        if args.horizons:
+            ablations = replace(ablations, horizons=tuple(args.horizons))
+        if args.workers < 1:
+            raise ValueError("--workers must be at least 1")
+        if not (dataset / "meta" / "info.json").exists():
+            raise ValueError(f"--dataset {dataset} is not a dataset (no meta/info.json); run the main job or "
+                             "wolfvla generate first")
+        from wolfvla.benchmark.protocol import get_benchmark
+
+        get_benchmark(preset.benchmark, families=ablations.families, horizons=ablations.horizons,
+                      episodes=ablations.episodes)  # a bad family fails before any training
+        records = run_ablations(dataset, out, ablations, preset.benchmark, variants, args.references, args.cache,
+                                workers=args.workers, seed=args.seed)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    if (out / "table3.md").exists():
+        print((out / "table3.md").read_text(), file=sys.stderr)
+    print(json.dumps({name: {k: r[k] for k in ("success", "fell", "episodes", "wall_s")} | {
+        "steps": r["training"]["steps"]} for name, r in records.items()}))
+    return 0
+
+
+def _cmd_robustness(args) -> int:
+    from wolfvla.benchmark.protocol import get_benchmark
+    from wolfvla.config import get_preset
+    from wolfvla.reports.tables import robustness_table, safety_table
+    from wolfvla.results_layout import RunsLayout
+    from wolfvla.studies.robustness import DEFAULT_POLICIES, run_robustness
+    from wolfvla.task.pushes import PushConfig
+
+    preset = get_preset(args.preset)
+    layout = RunsLayout.for_preset(preset.name, args.runs)
+    out = Path(args.out) if args.out else layout.root / "robustness"
+    dataset = Path(args.dataset) if args.dataset else layout.dataset
+    try:
+        if args.workers < 1:
+            raise ValueError("--workers must be at least 1")
+        config = get_benchmark(preset.benchmark, families=tuple(args.families) if args.families else None,
+                               horizons=tuple(args.horizons) if args.horizons else None, episodes=args.episodes)
+        push = PushConfig(count=args.push, force_n=args.push_force)
+        results = run_robustness(args.policies or DEFAULT_POLICIES, config, push, out, layout,
+                                 dataset=dataset if (dataset / "meta" / "info.json").exists() else None,
+                                 references_dir=args.references, workers=args.workers)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    from wolfvla.files import write_text_atomically
+    from wolfvla.reports.paper import read_aggregate, read_episodes
+
+    tables = {"robustness": robustness_table({p: {s: read_aggregate(out / p / s) for s in r} for p, r in results.items()},
+                                             push.to_dict()),
+              "safety": safety_table({p: read_episodes(out / p / "nominal") for p in results})}
+    for name, (markdown, latex) in tables.items():
+        write_text_atomically(out / f"{name}.md", markdown + "\n")
+        write_text_atomically(out / f"{name}.tex", latex + "\n")
+        print(markdown + "\n", file=sys.stderr)
+    print(json.dumps({p: {s: r[s]["success"] for s in r} for p, r in results.items()}))
+    return 0
+
+
+def _cmd_paper(args) -> int:
+    from wolfvla.reports.paper import regenerate
+    from wolfvla.results_layout import RunsLayout
+
+    layout = RunsLayout.for_preset(args.preset, args.runs)
+    if not layout.root.is_dir():
+        raise UsageError(f"no results for preset {args.preset} under {layout.root}; run "
+                         f"`wolfvla run --preset {args.preset}` first")
+    out = Path(args.out) if args.out else layout.root / "paper"
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"--out {out} exists and is not a folder")
+    report = regenerate(layout, out, args.preset)
+    for what, command in report.missing:
+        print(f"missing: {what}\n    make it with: {command}", file=sys.stderr)
+    print(json.dumps({"out": str(out), **report.to_dict()}))
+    return 0 if report.written else 1
 
 
 def _cmd_select_checkpoint(args) -> int:
@@ -518,8 +626,62 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--image", choices=["on", "off"], default="on", help="off: no camera input (w/o vision)")
     train.add_argument("--state", choices=["full", "proprio"], default="full",
                        help="proprio: the policy observes no world position or heading")
+    train.add_argument("--instruction", choices=["tagged", "stripped", "empty"], default="tagged",
+                       help="stripped: no spatial tags (w/o spatial info); empty: no language (w/o language)")
     train.add_argument("--cache", metavar="DIR", help="feature cache folder (default data/cache/vla_features)")
     train.set_defaults(func=_cmd_train)
+    ablate = sub.add_parser("ablate", help="train and examine the ablation variants of WOLF-VLA (Table III)",
+                            description="Each variant changes one switch, trains within the preset's wall-clock "
+                                        "budget on the same dataset and is examined on the same protocol. "
+                                        "Finished variants are not redone; a killed one resumes.")
+    from wolfvla.studies.ablations import VARIANTS
+
+    ablate.add_argument("--preset", default="tiny", choices=sorted(PRESETS))
+    ablate.add_argument("--variants", nargs="+", metavar="NAME", help=f"default: all ({', '.join(VARIANTS)})")
+    ablate.add_argument("--dataset", metavar="DIR", help="default: the preset's main-job dataset")
+    ablate.add_argument("--runs", default="data/runs", metavar="DIR", help="the results root (data/runs)")
+    ablate.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/ablations")
+    ablate.add_argument("--budget-minutes", type=float, help="training wall-clock per variant (default: the preset's)")
+    ablate.add_argument("--steps", type=int, help="train every variant for exactly these steps (no budget)")
+    ablate.add_argument("--set", nargs="*", metavar="KEY=VALUE", help="WOLF-VLA settings every variant shares, "
+                                                                       "e.g. optimizer_lr=1e-3")
+    ablate.add_argument("--episodes", type=int, help="rollouts per cell (default: the preset's)")
+    ablate.add_argument("--families", nargs="+", metavar="FAMILY")
+    ablate.add_argument("--horizons", nargs="+", choices=["S", "M", "L"])
+    ablate.add_argument("--seed", type=int, default=0)
+    ablate.add_argument("--workers", type=int, default=1, help="episodes run in parallel processes")
+    ablate.add_argument("--references", default=None)
+    ablate.add_argument("--cache", metavar="DIR", help="feature cache folder (default data/cache/vla_features)")
+    ablate.set_defaults(func=_cmd_ablate)
+    robust = sub.add_parser("robustness", help="each policy without and with pushes on the same episodes",
+                            description="The robustness table (success without and with seeded torso pushes) "
+                                        "and the safety table (limit violations, energy per metre).")
+    robust.add_argument("--preset", default="tiny", choices=sorted(PRESETS))
+    robust.add_argument("--policies", nargs="+", metavar="NAME[=PATH]",
+                        help="default: expert clone clone_nominal_only wolfvla (the main job's); "
+                             "NAME=PATH for a clone.pt or a LeRobot checkpoint elsewhere")
+    robust.add_argument("--push", type=int, default=2, metavar="N", help="pushes per episode (default 2)")
+    robust.add_argument("--push-force", type=float, default=60.0, metavar="NEWTON",
+                        help="force of each push, held 0.09 s (default 60 N)")
+    robust.add_argument("--episodes", type=int, help="rollouts per cell (default: the preset's)")
+    robust.add_argument("--families", nargs="+", metavar="FAMILY")
+    robust.add_argument("--horizons", nargs="+", choices=["S", "M", "L"])
+    robust.add_argument("--dataset", metavar="DIR", help="training tasks for the unseen distance (default: the "
+                                                         "preset's main-job dataset)")
+    robust.add_argument("--runs", default="data/runs", metavar="DIR")
+    robust.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/robustness")
+    robust.add_argument("--workers", type=int, default=1)
+    robust.add_argument("--references", default=None)
+    robust.set_defaults(func=_cmd_robustness)
+    paper = sub.add_parser("paper", help="regenerate the paper's tables and figures from results on disk",
+                           description="Tables I, II, III, the dataset statistics, robustness and safety (markdown "
+                                       "and LaTeX, beside the published numbers) and the figures, from RUNS/PRESET; "
+                                       "nothing is trained or rolled out. Missing results are named with the "
+                                       "command that makes them.")
+    paper.add_argument("--preset", default="tiny", choices=sorted(PRESETS))
+    paper.add_argument("--runs", default="data/runs", metavar="DIR", help="the results root (data/runs)")
+    paper.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/paper")
+    paper.set_defaults(func=_cmd_paper)
     select = sub.add_parser("select-checkpoint", help="choose a run's checkpoint on validation tasks",
                             description="Roll out every checkpoint of a training run on the validation split "
                                         "(unseen plans of the training region) and link checkpoints/best.")

@@ -70,6 +70,28 @@ class BaselinePreset:
         return dict(dict(self.overrides).get(policy, ()))
 
 
+@dataclass(frozen=True)
+class AblationPreset:
+    """How ``wolfvla ablate`` trains and examines each variant of WOLF-VLA on a preset.
+
+    budget_minutes: training wall-clock per trained variant; its steps come from a timed
+    calibration run (None: ``steps`` exactly, as the tiny preset does for speed);
+    max_steps: a cap on the calibrated steps; batch_size: the recipe's 32; overrides:
+    WolfVLAConfig fields every variant shares (the preset's learning rate).
+    families, horizons, episodes: the part of the preset's protocol each variant is
+    examined on (None: the whole protocol); the same for every variant.
+    """
+
+    budget_minutes: float | None = 20.0
+    steps: int = 2_000
+    max_steps: int = 200_000
+    batch_size: int = 32
+    overrides: tuple[tuple[str, object], ...] = ()
+    families: tuple[str, ...] | None = None
+    horizons: tuple[str, ...] | None = None
+    episodes: int | None = None
+
+
 TINY_BASELINES = BaselinePreset(
     steps=2, batch_size=2, save_every=2, log_every=1,
     overrides=(("act", (("dim_model", 32), ("n_heads", 2), ("dim_feedforward", 64), ("n_encoder_layers", 1),
@@ -90,6 +112,7 @@ class Preset:
     clone: CloneConfig = field(default_factory=CloneConfig)
     vla: VLAPreset = field(default_factory=VLAPreset)
     baselines: BaselinePreset = field(default_factory=BaselinePreset)
+    ablations: AblationPreset = field(default_factory=AblationPreset)
 
 
 PRESETS: dict[str, Preset] = {
@@ -98,13 +121,17 @@ PRESETS: dict[str, Preset] = {
                    dataset=DatasetConfig(plans_per_family=1, perturbed_per_plan=2, horizon="S",
                                          repo_id="wolfvla/tiny"),
                    vla=VLAPreset(steps=300, save_every=150, log_every=25, validation_families=("squat",)),
-                   baselines=TINY_BASELINES),
+                   baselines=TINY_BASELINES,
+                   ablations=AblationPreset(budget_minutes=None, steps=4, families=("squat",), episodes=1,
+                                            overrides=(("hidden_dim", 32), ("num_heads", 2), ("expert_layers", 2)))),
     # hours on a CPU: 20 plans per family, two perturbed rollouts each (420 episodes)
     "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=20, perturbed_per_plan=2, chunk_size=5,
                                           repo_id="wolfvla/small"), benchmark="small",
                     vla=VLAPreset(steps=30_000, save_every=5_000, overrides=(("optimizer_lr", 3e-4),)),
-                    baselines=BaselinePreset(budget_minutes=120.0)),
+                    baselines=BaselinePreset(budget_minutes=120.0),
+                    # 20 min of training per variant; each examined on 2 episodes per cell (84)
+                    ablations=AblationPreset(budget_minutes=20.0, episodes=2, overrides=(("optimizer_lr", 3e-4),))),
     # paper scale, for a cluster (--backend ray): about 15,400 episodes
     "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=1100, perturbed_per_plan=1, chunk_size=10,

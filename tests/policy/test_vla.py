@@ -287,3 +287,29 @@ def test_feature_cache_follows_its_dataset(tiny_vla, tmp_path):
     with open(video, "ab") as f:
         f.write(b"\0")
     assert vision_key(copy, 3) != key
+
+
+@pytest.mark.parametrize("mode", ["stripped", "empty"])
+def test_language_ablations_train_on_the_altered_texts(tiny_vla, tmp_path, mode):
+    """w/o spatial info trains on tag-free texts, w/o language on empty ones: the texts a
+    run encodes are the benchmark's for that mode, and the run records the mode."""
+    import json
+
+    from wolfvla.dataset.writer import read_episodes_table
+    from wolfvla.instructions import strip_tags
+    from wolfvla.policy.vla.cache import build_feature_cache
+    from wolfvla.policy.vla.train import TrainSettings, train_vla
+
+    dataset, cache = tiny_vla["dataset"], tiny_vla["cache"]
+    small = {k: v for k, v in SMALL.items() if k != "image_size"}
+    train_vla(dataset, tmp_path / mode, TrainSettings(steps=1, log_every=1, instruction=mode), small,
+              progress=False, cache_dir=cache)
+    recorded = json.loads((tmp_path / mode / "wolfvla_train.json").read_text())
+    assert recorded["settings"]["instruction"] == mode
+    originals = set(read_episodes_table(dataset)["instruction"])
+    wanted = {""} if mode == "empty" else {strip_tags(t) for t in originals}
+    assert any("<" in t for t in originals)  # the dataset's texts carry tags
+    encoded = build_feature_cache(dataset, 3, cache, workers=1, progress=False, texts=sorted(wanted))
+    assert set(encoded.texts) == wanted and not any("<" in t for t in encoded.texts)
+    with pytest.raises(ValueError, match="instruction mode"):
+        TrainSettings(instruction="paraphrased")

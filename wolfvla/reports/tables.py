@@ -146,3 +146,109 @@ def comparison_table(measured: dict[str, pd.DataFrame], published: dict | None =
     latex += [" & ".join(c.replace("_", r"\_") for c in r) + r" \\" for r in rows]
     latex += [r"\bottomrule", r"\end{tabular}"]
     return "\n".join(markdown), "\n".join(latex)
+
+
+def _success_rows(table: pd.DataFrame) -> list[list[str]]:
+    """Per task: success (stairs: soft) per S/M/L x {No Dist., Dist.}, then the average."""
+    rows = []
+    for family in [f for f in ABBREVIATIONS if f in set(table["family"])]:
+        values = [np.nan if (row := _cell(table, family, h, d)) is None else
+                  (row["soft_success"] if family in STAIRS else row["success"]) for h in HORIZONS for d in SETTINGS]
+        rows.append([ABBREVIATIONS[family]] + [_fmt(v) for v in values] + [_fmt(float(_nanmean(values)))])
+    return rows
+
+
+def ablation_table(measured: dict[str, pd.DataFrame], published: dict | None = None) -> tuple[str, str]:
+    """Table III's layout: a block of per-task success rows per variant, ours (measured,
+    ``aggregate.csv`` tables) first, then the paper's published blocks, marked."""
+    from wolfvla.reports.published import SETTINGS as PUBLISHED_SETTINGS
+
+    blocks = [(label, _success_rows(table)) for label, table in measured.items()]
+    for label, tasks in (published or {}).items():
+        rows = []
+        for family in [f for f in ABBREVIATIONS if f in tasks]:
+            values = [tasks[family][k] for k in PUBLISHED_SETTINGS]
+            rows.append([ABBREVIATIONS[family]] + [_fmt(v) for v in values] + [_fmt(float(np.mean(values)))])
+        blocks.append((f"{label} (published)", rows))
+    header = ["Tasks"] + [f"{h} {'Dist.' if d else 'No Dist.'}" for h in HORIZONS for d in SETTINGS] + ["Avg. Succ."]
+    markdown = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    latex = [r"\begin{tabular}{lccccccc}", r"\toprule",
+             r"& \multicolumn{2}{c}{\textbf{S}} & \multicolumn{2}{c}{\textbf{M}} & \multicolumn{2}{c}{\textbf{L}} & \textbf{Avg.} \\",
+             r"\textbf{Tasks} & No Dist. & Dist. & No Dist. & Dist. & No Dist. & Dist. & Succ. \\"]
+    for label, rows in blocks:
+        markdown.append(f"| **{label}** |" + " |" * (len(header) - 1))
+        markdown += ["| " + " | ".join(r) + " |" for r in rows]
+        latex += [r"\midrule", r"\multicolumn{8}{l}{\textbf{" + label.replace("_", r"\_") + r"}} \\"]
+        latex += [" & ".join(r) + r" \\" for r in rows]
+    latex += [r"\bottomrule", r"\end{tabular}"]
+    return "\n".join(markdown), "\n".join(latex)
+
+
+def _overall(table: pd.DataFrame, column: str) -> float:
+    """An episode-weighted rate over every cell of an ``aggregate.csv`` table."""
+    return float(np.average(table[column], weights=table["episodes"])) if len(table) else float("nan")
+
+
+def _markdown_and_latex(header: list[str], rows: list[list[str]], columns: str) -> tuple[str, str]:
+    markdown = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    markdown += ["| " + " | ".join(r) + " |" for r in rows]
+    def tex(cells):
+        return " & ".join(c.replace("_", r"\_").replace("%", r"\%") for c in cells) + r" \\"
+
+    latex = [r"\begin{tabular}{" + columns + "}", r"\toprule", tex(header), r"\midrule", *map(tex, rows),
+             r"\bottomrule", r"\end{tabular}"]
+    return "\n".join(markdown), "\n".join(latex)
+
+
+def robustness_table(results: dict[str, dict[str, pd.DataFrame]], push: dict) -> tuple[str, str]:
+    """Success and falls per policy on the same episodes without and with pushes
+    (``results[policy]["nominal" | "push"]``: ``aggregate.csv`` tables; standard success)."""
+    header = ["Policy", "Episodes", "Success %", f"Success % pushed ({push['count']} x {push['force_n']:g} N)",
+              "Change", "Fell %", "Fell % pushed"]
+    rows = []
+    for policy, settings in results.items():
+        nominal, pushed = settings.get("nominal"), settings.get("push")
+        if nominal is None or pushed is None:
+            continue
+        a, b = _overall(nominal, "success"), _overall(pushed, "success")
+        rows.append([policy, str(int(nominal["episodes"].sum())), _fmt(a), _fmt(b), f"{b - a:+.1f}",
+                     _fmt(_overall(nominal, "fell")), _fmt(_overall(pushed, "fell"))])
+    return _markdown_and_latex(header, rows, "lrrrrrr")
+
+
+SAFETY_LIMITS = ("position", "velocity", "torque")
+
+
+def safety_rows(records: list[dict]) -> dict | None:
+    """Totals of the episodes' safety records (None when no episode has one)."""
+    safety = [r["safety"] for r in records if r.get("safety")]
+    if not safety:
+        return None
+    steps = sum(s["steps"] for s in safety)
+    out = {"episodes": len(safety), "steps": steps}
+    for limit in SAFETY_LIMITS:
+        out[f"{limit}_violations"] = sum(s[f"{limit}_violations"] for s in safety)
+        out[f"{limit}_worst_ratio"] = max(s[f"{limit}_worst_ratio"] for s in safety)
+    per_m = [s["energy_per_m"] for s in safety if s.get("energy_per_m") is not None]
+    out["energy_per_m"] = float(np.median(per_m)) if per_m else float("nan")
+    out["moving_episodes"] = len(per_m)
+    return out
+
+
+def safety_table(records: dict[str, list[dict]], reference: str = "expert") -> tuple[str, str]:
+    """Per policy: limit violations (joint-steps, and the worst ratio to the limit; for the
+    torque, the servo's demanded torque against the clamp) and the median energy per metre
+    over the episodes in which the base travelled, with its ratio to ``reference``'s."""
+    header = ["Policy", "Episodes", "Steps"] + [f"{limit} {what}" for limit in SAFETY_LIMITS
+                                                for what in ("violations", "worst ratio")] + ["J/m (median)",
+                                                                                              f"J/m / {reference}"]
+    totals = {policy: t for policy, part in records.items() if (t := safety_rows(part)) is not None}
+    base = totals.get(reference, {}).get("energy_per_m", float("nan"))
+    rows = []
+    for policy, t in totals.items():
+        cells = [policy, str(t["episodes"]), str(t["steps"])]
+        for limit in SAFETY_LIMITS:
+            cells += [str(t[f"{limit}_violations"]), f"{t[f'{limit}_worst_ratio']:.2f}"]
+        ratio = t["energy_per_m"] / base if np.isfinite(base) and base > 0 else float("nan")
+        rows.append(cells + [_fmt(t["energy_per_m"]), "-" if not np.isfinite(ratio) else f"{ratio:.2f}"])
+    return _markdown_and_latex(header, rows, "lrr" + "rr" * len(SAFETY_LIMITS) + "rr")

@@ -122,15 +122,17 @@ def _encode_episodes(job):
 
 
 def build_feature_cache(dataset: Path | str, refresh_every: int = 3, cache_dir: Path | str = DEFAULT_DIR,
-                        workers: int = 2, progress: bool = True, batch: int = 3) -> FeatureCache:
+                        workers: int = 2, progress: bool = True, batch: int = 3,
+                        texts: list[str] | None = None) -> FeatureCache:
     """The dataset's cache, built (vision in ``workers`` processes, with a progress bar)
     unless it exists. Vision and language are kept apart: either encoder's change
-    rebuilds only its own part."""
+    rebuilds only its own part. ``texts``: the instructions to encode (default: the
+    dataset's own; a language ablation trains on altered ones)."""
     dataset, cache_dir = Path(dataset), Path(cache_dir)
     vision = cache_dir / vision_key(dataset, refresh_every)
     if not (vision / MANIFEST).exists():
         _build_vision(dataset, vision, refresh_every, workers, progress, batch)
-    texts = dataset_instructions(dataset)
+    texts = dataset_instructions(dataset) if texts is None else sorted(set(texts))
     language = cache_dir / f"{language_key(texts)}.{LANGUAGE_FILE}"
     if not language.exists():
         _build_language(texts, language)

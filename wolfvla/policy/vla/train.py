@@ -32,7 +32,10 @@ class TrainSettings:
     """steps: optimiser steps; batch_size: per device (the paper's 32).
     nominal_only / plans_per_family: which episodes (DART ablation, data-scaling curve).
     image: train with the ego camera (False: the w/o-vision variant, no image feature).
-    state: ``full`` (q, v with the free-flyer pose) or ``proprio`` (no world pose)."""
+    state: ``full`` (q, v with the free-flyer pose) or ``proprio`` (no world pose).
+    instruction: ``tagged`` (as the dataset holds them: templates and training
+    paraphrases), ``stripped`` (no spatial tags) or ``empty`` (no language): the paper's
+    language ablations, applied to the training texts as the benchmark applies them."""
 
     steps: int = 30_000
     batch_size: int = 32
@@ -43,11 +46,29 @@ class TrainSettings:
     plans_per_family: int | None = None
     image: bool = True
     state: str = "full"
+    instruction: str = "tagged"
     cache_workers: int = 2
 
     def __post_init__(self):
         if self.steps < 1 or self.batch_size < 1 or self.save_every < 1 or self.log_every < 1:
             raise ValueError("steps, batch_size, save_every and log_every must be positive")
+        if self.instruction not in TRAINING_INSTRUCTIONS:
+            raise ValueError(f"unknown instruction mode {self.instruction!r}; choose one of "
+                             f"{', '.join(TRAINING_INSTRUCTIONS)}")
+
+
+TRAINING_INSTRUCTIONS = ("tagged", "stripped", "empty")
+
+
+def training_text(text: str, mode: str) -> str:
+    """An episode's instruction as a run of ``mode`` trains on it."""
+    if mode == "empty":
+        return ""
+    if mode == "stripped":
+        from wolfvla.instructions import strip_tags
+
+        return strip_tags(text)
+    return text
 
 
 def policy_features(dataset: Path | str, image: bool, state: str = "full") -> tuple[dict, dict]:
@@ -115,10 +136,12 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
                               mixed_precision="bf16" if torch.cuda.is_available() and torch.cuda.is_bf16_supported()
                               else "no")
     config.device = accelerator.device.type
-    cache = build_feature_cache(dataset, config.vl_refresh_every, cache_dir or DEFAULT_DIR,
-                                workers=settings.cache_workers, progress=progress)
     episodes = select_episodes(read_episodes_table(dataset), settings.nominal_only, settings.plans_per_family,
                                settings.seed)
+    episodes = episodes.assign(instruction=[training_text(t, settings.instruction) for t in episodes["instruction"]])
+    cache = build_feature_cache(dataset, config.vl_refresh_every, cache_dir or DEFAULT_DIR,
+                                workers=settings.cache_workers, progress=progress,
+                                texts=sorted(set(episodes["instruction"])))
     torch.manual_seed(settings.seed)
     samples = CachedSamples(dataset, cache, config, episodes=episodes, state_mode=settings.state)
     stats = training_statistics(samples.raw_state, samples.raw_action)

@@ -1,0 +1,1 @@
+"""Studies that train and examine several policies: the ablations and the robustness table."""

@@ -1,0 +1,77 @@
+"""The robustness table: each policy on the same episodes, without and with pushes.
+
+    wolfvla robustness --preset small [--policies expert clone clone_nominal_only wolfvla=RUN]
+
+The paper claims that the policy recovers from perturbations; this measures it. Every
+policy runs the same part of the protocol twice, once as it is and once with seeded
+pushes on the torso (``wolfvla.task.pushes``), into ``<out>/<policy>/nominal`` and
+``<out>/<policy>/push``; both resume like any evaluation. The expert executes its OC
+reference with the servos alone (no feedback beyond them), the bar every learned policy
+is read against.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from wolfvla.results_layout import RunsLayout
+
+DEFAULT_POLICIES = ("expert", "clone", "clone_nominal_only", "wolfvla")
+SETTINGS = ("nominal", "push")
+
+
+def parse_policy(entry: str, layout: RunsLayout) -> tuple[str, Path | None]:
+    """``name`` or ``name=PATH``: where the trained policy is (the main job's by default)."""
+    name, _, path = entry.partition("=")
+    if path:
+        return name, Path(path)
+    defaults = {"clone": layout.eval("clone") / "clone.pt",
+                "clone_nominal_only": layout.eval("clone_nominal_only") / "clone.pt", "wolfvla": layout.vla}
+    if name == "expert":
+        return name, None
+    if name not in defaults:
+        raise ValueError(f"policy {name!r}: give its checkpoint as {name}=PATH (known by default: "
+                         f"expert, {', '.join(defaults)})")
+    return name, defaults[name]
+
+
+def load_policy(name: str, path: Path | None, threads: int | None):
+    from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
+    from wolfvla.benchmark.policies import ExpertPolicy
+
+    if path is None:
+        return ExpertPolicy()
+    if not path.exists():
+        raise ValueError(f"{name}: {path} does not exist (run the main job, or give {name}=PATH)")
+    if path.suffix == ".pt":
+        from wolfvla.policy.clone.modeling_clone import ClonePolicy
+
+        policy = ClonePolicy.load(path)
+    else:
+        policy = LeRobotCheckpointPolicy(path, threads=threads)
+    policy.name = name
+    return policy
+
+
+def run_robustness(entries, benchmark, push, out: Path | str, layout: RunsLayout, dataset: Path | str | None = None,
+                   references_dir=None, workers: int = 1, progress: bool = True) -> dict[str, dict[str, dict]]:
+    """policy -> setting -> the evaluation's summary; ``benchmark`` a BenchmarkConfig
+    without pushes, ``push`` the PushConfig of the pushed setting."""
+    from dataclasses import replace
+
+    from wolfvla.benchmark.protocol import evaluate
+    from wolfvla.benchmark.unseen import dataset_parameters
+    from wolfvla.task.references import DEFAULT_DIR
+
+    if push.count < 1:
+        raise ValueError("the pushed setting needs at least one push per episode")
+    chosen = [parse_policy(e, layout) for e in entries]
+    policies = [load_policy(name, path, 1 if workers > 1 else None) for name, path in chosen]  # all found first
+    training = dataset_parameters(dataset) if dataset else None
+    results: dict[str, dict[str, dict]] = {}
+    for policy in policies:
+        for setting, config in (("nominal", benchmark), ("push", replace(benchmark, push=push))):
+            results.setdefault(policy.name, {})[setting] = evaluate(
+                policy, config, Path(out) / policy.name / setting, references_dir or DEFAULT_DIR, progress=progress,
+                workers=workers, training=training)
+    return results
