@@ -1,13 +1,14 @@
 """Data scaling of WOLF-VLA: closed-loop success against the number of plans per family.
 
-    .venv/bin/python benchmarks/vla_scaling.py --dataset data/datasets/small --plans 5 10 20 \\
-        --epochs 8 --seeds 0 1 --workers 2 --out data/vla/scaling
+    .venv/bin/python benchmarks/vla_scaling.py --dataset data/small/dataset --plans 5 10 20 \\
+        --epochs 8 --seeds 0 1 --workers 2 --out data/runs/small/scaling
 
 Every run trains on all rollouts of ``p`` plans per family (drawn with the run's seed)
 for the same budget per frame (``epochs`` passes over its frames at batch 32), chooses
 its checkpoint on validation tasks and is evaluated on the protocol's evaluation split;
 a finished run is not retrained and a finished evaluation not re-run. Writes
-``scaling.md`` (success per family) and ``scaling.png`` (success against plans).
+``scaling.md`` (success per family), ``scaling.csv`` (the rows, which ``wolfvla paper``
+redraws) and ``scaling.png`` (success against plans).
 """
 
 from __future__ import annotations
@@ -19,6 +20,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+
+from wolfvla.reports.paper import scaling_figure
 
 
 def frames_of(dataset: Path, plans: int, seed: int) -> int:
@@ -40,7 +44,7 @@ def main() -> None:
     parser.add_argument("--checkpoints", type=int, default=4, help="checkpoints per run to validate")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--references", default="data/benchmark/references")
-    parser.add_argument("--out", default="data/vla/scaling")
+    parser.add_argument("--out", default="data/runs/small/scaling")
     args = parser.parse_args()
 
     from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
@@ -92,24 +96,9 @@ def main() -> None:
                      + " | ".join(f"{r[f]:.0f}" for f in families) + f" | {r['success']:.1f} |")
     out.mkdir(parents=True, exist_ok=True)
     (out / "scaling.md").write_text("\n".join(lines) + "\n")
+    pd.DataFrame(rows).to_csv(out / "scaling.csv", index=False)  # what `wolfvla paper` redraws from
     print("\n".join(lines))
-
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(4.5, 3))
-    plans = sorted({r["plans"] for r in rows})
-    means = [np.mean([r["success"] for r in rows if r["plans"] == p]) for p in plans]
-    ax.plot(plans, means, "o-", label="mean over seeds")
-    for r in rows:
-        ax.plot(r["plans"], r["success"], "k.", alpha=0.5)
-    ax.set_xscale("log")
-    ax.set_xlabel("plans per family (all rollouts)")
-    ax.set_ylabel("success on unseen tasks [%]")
-    ax.set_title(f"WOLF-VLA data scaling ({args.epochs:g} epochs per run)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "scaling.png", dpi=120)
+    scaling_figure(pd.DataFrame(rows), out / "scaling.png", f"WOLF-VLA data scaling ({args.epochs:g} epochs per run)")
 
 
 if __name__ == "__main__":

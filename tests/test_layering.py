@@ -27,6 +27,8 @@ def _imported_after(module: str) -> set[str]:
     ("wolfvla.policy.lerobot_baselines", ("wolfvla.benchmark", "wolfvla.task", "wolfvla.env.wolfvla_env")),
     ("wolfvla.reports.tables", ("wolfvla.benchmark", "wolfvla.policy", "wolfvla.env.wolfvla_env")),
     ("wolfvla.dataset.frames", ("wolfvla.generate", "wolfvla.benchmark", "wolfvla.policy")),
+    ("wolfvla.reports.paper", ("wolfvla.benchmark", "wolfvla.policy", "wolfvla.env.wolfvla_env", "wolfvla.studies")),
+    ("wolfvla.sim.safety", ("wolfvla.benchmark", "wolfvla.env", "wolfvla.task")),
 ])
 def test_lower_layers_do_not_import_upper_ones(module, forbidden):
     """(``import wolfvla`` registers the gymnasium ids: ``wolfvla.env.registration``

@@ -315,7 +315,7 @@ def _cmd_ablate(args) -> int:
     out = Path(args.out) if args.out else layout.ablations
     ablations = preset.ablations
     try:
-        variants = check_variants(args.variants or tuple(VARIANTS))
+        variants = check_variants(args.variants or ablations.variants or tuple(VARIANTS))
         if args.budget_minutes is not None:
             if args.budget_minutes <= 0:
                 raise ValueError("--budget-minutes must be positive")
@@ -357,9 +357,8 @@ def _cmd_ablate(args) -> int:
 def _cmd_robustness(args) -> int:
     from wolfvla.benchmark.protocol import get_benchmark
     from wolfvla.config import get_preset
-    from wolfvla.reports.tables import robustness_table, safety_table
     from wolfvla.results_layout import RunsLayout
-    from wolfvla.studies.robustness import DEFAULT_POLICIES, run_robustness
+    from wolfvla.studies.robustness import DEFAULT_POLICIES, run_robustness, write_robustness_tables
     from wolfvla.task.pushes import PushConfig
 
     preset = get_preset(args.preset)
@@ -369,24 +368,18 @@ def _cmd_robustness(args) -> int:
     try:
         if args.workers < 1:
             raise ValueError("--workers must be at least 1")
-        config = get_benchmark(preset.benchmark, families=tuple(args.families) if args.families else None,
-                               horizons=tuple(args.horizons) if args.horizons else None, episodes=args.episodes)
+        part = preset.ablations  # the studies' part of the protocol, unless narrowed here
+        config = get_benchmark(preset.benchmark, families=tuple(args.families) if args.families else part.families,
+                               horizons=tuple(args.horizons) if args.horizons else part.horizons,
+                               episodes=args.episodes or part.episodes)
         push = PushConfig(count=args.push, force_n=args.push_force)
         results = run_robustness(args.policies or DEFAULT_POLICIES, config, push, out, layout,
                                  dataset=dataset if (dataset / "meta" / "info.json").exists() else None,
                                  references_dir=args.references, workers=args.workers)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    from wolfvla.files import write_text_atomically
-    from wolfvla.reports.paper import read_aggregate, read_episodes
-
-    tables = {"robustness": robustness_table({p: {s: read_aggregate(out / p / s) for s in r} for p, r in results.items()},
-                                             push.to_dict()),
-              "safety": safety_table({p: read_episodes(out / p / "nominal") for p in results})}
-    for name, (markdown, latex) in tables.items():
-        write_text_atomically(out / f"{name}.md", markdown + "\n")
-        write_text_atomically(out / f"{name}.tex", latex + "\n")
-        print(markdown + "\n", file=sys.stderr)
+    for path in write_robustness_tables(out, results, push):
+        print(path.read_text(), file=sys.stderr)
     print(json.dumps({p: {s: r[s]["success"] for s in r} for p, r in results.items()}))
     return 0
 
@@ -637,7 +630,7 @@ def build_parser() -> argparse.ArgumentParser:
     from wolfvla.studies.ablations import VARIANTS
 
     ablate.add_argument("--preset", default="tiny", choices=sorted(PRESETS))
-    ablate.add_argument("--variants", nargs="+", metavar="NAME", help=f"default: all ({', '.join(VARIANTS)})")
+    ablate.add_argument("--variants", nargs="+", metavar="NAME", help=f"default: the preset's (tiny: the paper's five; else all: {', '.join(VARIANTS)})")
     ablate.add_argument("--dataset", metavar="DIR", help="default: the preset's main-job dataset")
     ablate.add_argument("--runs", default="data/runs", metavar="DIR", help="the results root (data/runs)")
     ablate.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/ablations")
@@ -663,7 +656,8 @@ def build_parser() -> argparse.ArgumentParser:
     robust.add_argument("--push", type=int, default=2, metavar="N", help="pushes per episode (default 2)")
     robust.add_argument("--push-force", type=float, default=60.0, metavar="NEWTON",
                         help="force of each push, held 0.09 s (default 60 N)")
-    robust.add_argument("--episodes", type=int, help="rollouts per cell (default: the preset's)")
+    robust.add_argument("--episodes", type=int, help="rollouts per cell (default: the preset's studies' part of "
+                                                     "the protocol, as wolfvla ablate)")
     robust.add_argument("--families", nargs="+", metavar="FAMILY")
     robust.add_argument("--horizons", nargs="+", choices=["S", "M", "L"])
     robust.add_argument("--dataset", metavar="DIR", help="training tasks for the unseen distance (default: the "

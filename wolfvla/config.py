@@ -79,9 +79,11 @@ class AblationPreset:
     max_steps: a cap on the calibrated steps; batch_size: the recipe's 32; overrides:
     WolfVLAConfig fields every variant shares (the preset's learning rate).
     families, horizons, episodes: the part of the preset's protocol each variant is
-    examined on (None: the whole protocol); the same for every variant.
+    examined on (None: the whole protocol); the same for every variant, and the part the
+    robustness table examines too. variants: the ones run by default (None: all).
     """
 
+    variants: tuple[str, ...] | None = None
     budget_minutes: float | None = 20.0
     steps: int = 2_000
     max_steps: int = 200_000
@@ -122,7 +124,8 @@ PRESETS: dict[str, Preset] = {
                                          repo_id="wolfvla/tiny"),
                    vla=VLAPreset(steps=300, save_every=150, log_every=25, validation_families=("squat",)),
                    baselines=TINY_BASELINES,
-                   ablations=AblationPreset(budget_minutes=None, steps=4, families=("squat",), episodes=1,
+                   ablations=AblationPreset(variants=("full", "no_spatial", "no_language", "paraphrase", "no_vision"),
+                                            budget_minutes=None, steps=4, families=("squat",), episodes=1,
                                             overrides=(("hidden_dim", 32), ("num_heads", 2), ("expert_layers", 2)))),
     # hours on a CPU: 20 plans per family, two perturbed rollouts each (420 episodes)
     "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0),

@@ -6,7 +6,9 @@ executed in physics with nominal and perturbed rollouts, rendered, instructed, w
 as LeRobot v3.0), validate it, print its statistics; draw Fig. 1 from the dataset;
 run the benchmark (unseen motions, perturbed starts, success that holds) for the
 expert, the stand and zero policies and the clone baseline (cloned with and without
-the perturbed rollouts). Each later stage appends itself here.
+the perturbed rollouts); train WOLF-VLA, choose its checkpoint on validation tasks and
+evaluate it; run the ablation study and the robustness table; regenerate the paper's
+tables and figures from all of it. Each later stage appends itself here.
 """
 
 from __future__ import annotations
@@ -168,6 +170,35 @@ def run_vla_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: 
             "checkpoint": _relative(policy.path), "cache": _relative(out_dir / "cache")}
 
 
+def run_studies_stage(preset: Preset, out_dir: Path, references_dir: Path | None, workers: int = 1) -> dict:
+    """The ablation study (the preset's variants and training budget) and the robustness
+    table (the expert, both clones and WOLF-VLA, unpushed and pushed), both on the
+    preset's studies' part of the protocol; redone on every run, as the dataset is."""
+    import shutil
+
+    from wolfvla.benchmark.protocol import get_benchmark
+    from wolfvla.results_layout import RunsLayout
+    from wolfvla.studies.ablations import VARIANTS, run_ablations
+    from wolfvla.studies.robustness import DEFAULT_POLICIES, run_robustness, write_robustness_tables
+    from wolfvla.task.pushes import PushConfig
+    from wolfvla.task.references import DEFAULT_DIR
+
+    layout, part = RunsLayout(out_dir), preset.ablations
+    robustness = layout.root / "robustness"
+    for stale in (layout.ablations, robustness):
+        shutil.rmtree(stale, ignore_errors=True)
+    references = references_dir or DEFAULT_DIR
+    variants = run_ablations(layout.dataset, layout.ablations, part, preset.benchmark, part.variants or tuple(VARIANTS),
+                             references, out_dir / "cache", workers=workers)
+    protocol = get_benchmark(preset.benchmark, families=part.families, horizons=part.horizons, episodes=part.episodes)
+    push = PushConfig(count=2)
+    pushed = run_robustness(DEFAULT_POLICIES, protocol, push, robustness, layout, layout.dataset, references, workers)
+    write_robustness_tables(robustness, pushed, push)
+    return {"ablations": {name: {k: r[k] for k in ("success", "fell", "episodes", "wall_s")}
+                          for name, r in variants.items()},
+            "robustness": {policy: {s: r[s]["success"] for s in r} for policy, r in pushed.items()}}
+
+
 def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
                  out_dir: Path | None = None, workers: int | None = None,
                  references_dir: Path | None = None) -> dict:
@@ -184,4 +215,11 @@ def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
     report["figures"] = [_relative(figure)]
     report["benchmark"] = run_benchmark_stage(preset, out_dir / "dataset", out_dir, references_dir, workers)
     report["benchmark"]["wolfvla"] = run_vla_stage(preset, out_dir / "dataset", out_dir, references_dir, workers)
+    report["studies"] = run_studies_stage(preset, out_dir, references_dir, workers)
+    from wolfvla.reports.paper import regenerate
+    from wolfvla.results_layout import RunsLayout
+
+    paper = regenerate(RunsLayout(out_dir), out_dir / "paper", preset.name)
+    report["paper"] = {"out": _relative(out_dir / "paper"), "written": len(paper.written),
+                       "missing": [what for what, _ in paper.missing]}
     return report

@@ -103,6 +103,31 @@ def test_a_learned_policy_sees_only_its_observation(references):
         assert not any(isinstance(v, Trajectory) for v in observation.values())
 
 
+class NoisyPolicy:
+    """Stands with torch noise on its targets, as a flow policy's sampling would."""
+
+    name, needs_images, sees_reference = "noisy", False, False
+
+    def reset(self, observation):
+        pass
+
+    def act(self, observation):
+        import torch
+
+        return 0.02 * torch.randn(25).numpy().astype(float)
+
+
+def test_a_stochastic_policy_gives_the_same_episode_in_any_order(references):
+    import torch
+
+    spec = episode_specs(get_benchmark("tiny", families=("squat",)))[0]
+    config = get_benchmark("tiny")
+    first = run_episode(NoisyPolicy(), spec, config, references)
+    torch.rand(1000)  # another episode's draws in between
+    again = run_episode(NoisyPolicy(), spec, config, references)
+    assert first["rom_steps"] == again["rom_steps"] and first["safety"] == again["safety"]
+
+
 class ExpertThenCollapse(ExpertPolicy):
     """Scripted to fall right after its goal counts: the expert, then limp servos from
     the step the examiner first sees the goal met (upright and still)."""

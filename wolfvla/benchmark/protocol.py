@@ -217,6 +217,16 @@ def reference_normaliser(config: BenchmarkConfig, cache: ReferenceCache, workers
 
 
 # -- one episode ---------------------------------------------------------------------------------
+def seed_sampling(seed: int) -> None:
+    """Seed torch's global generator (a flow policy's starting noise, dropout) from the
+    episode's seed, so that a stochastic policy's episode is the same in any process and
+    in any order: the protocol stays reproducible, episode by episode."""
+    import sys
+
+    if "torch" in sys.modules:
+        sys.modules["torch"].manual_seed(seed)
+
+
 def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: ReferenceCache,
                 training: dict[str, list[dict]] | None = None) -> dict:
     from wolfvla.benchmark.unseen import nearest_training_distance
@@ -233,6 +243,7 @@ def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: 
     episode = env.episode_record()  # the examiner's: never handed to a learned policy
     if getattr(policy, "sees_reference", False):
         policy.give_reference(episode.reference)
+    seed_sampling(spec.scene_seed)
     policy.reset(observation)
     terminated = truncated = False
     while not (terminated or truncated):

@@ -211,6 +211,7 @@ def run_ablations(dataset: Path | str, out: Path | str, preset: AblationPreset, 
                   "wall_s": round(time.perf_counter() - started, 1),
                   "success": summary["success"], "fell": summary["fell"], "episodes": summary["episodes"],
                   "finished": True}
+        record = json.loads(json.dumps(record, default=str))  # as read back from variant.json
         folder.mkdir(parents=True, exist_ok=True)
         write_text_atomically(folder / RECORD, json.dumps(record, indent=1, default=str))
         records[name] = record

@@ -75,3 +75,21 @@ def run_robustness(entries, benchmark, push, out: Path | str, layout: RunsLayout
                 policy, config, Path(out) / policy.name / setting, references_dir or DEFAULT_DIR, progress=progress,
                 workers=workers, training=training)
     return results
+
+
+def write_robustness_tables(out: Path | str, results: dict[str, dict[str, dict]], push) -> list[Path]:
+    """robustness.md/.tex and safety.md/.tex (the unpushed episodes) of ``results``' policies."""
+    from wolfvla.files import write_text_atomically
+    from wolfvla.reports.paper import read_aggregate, read_episodes
+    from wolfvla.reports.tables import robustness_table, safety_table
+
+    out = Path(out)
+    tables = {"robustness": robustness_table({p: {s: read_aggregate(out / p / s) for s in SETTINGS} for p in results},
+                                             push.to_dict()),
+              "safety": safety_table({p: read_episodes(out / p / "nominal") for p in results})}
+    written = []
+    for name, (markdown, latex) in tables.items():
+        write_text_atomically(out / f"{name}.md", markdown + "\n")
+        write_text_atomically(out / f"{name}.tex", latex + "\n")
+        written.append(out / f"{name}.md")
+    return written

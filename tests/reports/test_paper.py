@@ -1,0 +1,173 @@
+"""The studies and the paper on the tiny results: ``wolfvla ablate`` trains and examines
+variants (a reused run trains once; a finished variant is never redone; another study's
+folder is refused), ``wolfvla robustness`` runs the same episodes without and with
+pushes, and ``wolfvla paper`` writes every table and figure the results allow, naming
+the rest with the command that makes it."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import pandas as pd
+import pytest
+
+from wolfvla.config import get_preset
+from wolfvla.results_layout import RunsLayout
+
+
+@pytest.fixture(scope="module")
+def studied(main_job):
+    """The main job's results: its ablation study (the tiny preset's five paper variants)
+    and its robustness table, beside everything before them."""
+    report, _, out = main_job
+    return RunsLayout(out), report["studies"]
+
+
+def test_the_ablation_study_trains_each_run_once_and_records_its_budget(studied, references):
+    from wolfvla.studies.ablations import read_record, run_ablations
+
+    layout, report = studied
+    records = {name: read_record(layout.ablations / name) for name in report["ablations"]}
+    assert set(records) == {"full", "no_spatial", "no_language", "paraphrase", "no_vision"}
+    for name, record in records.items():
+        assert record["finished"] and record["episodes"] == 2  # squat S, with and without distractors
+        assert record["training"]["steps"] == 4 and record["training"]["budget_minutes"] is None
+        episodes = [json.loads(line) for line in (layout.ablations / name / "eval" / "episodes.jsonl").open()]
+        assert len(episodes) == 2 and all(e["safety"]["steps"] == e["steps"] for e in episodes)
+    # the examiner of the full run trained nothing of its own
+    assert not (layout.ablations / "paraphrase" / "train").exists()
+    assert records["paraphrase"]["training"]["run"] == records["full"]["training"]["run"]
+    # each variant was examined as its switch says
+    protocols = {n: json.loads((layout.ablations / n / "eval" / "protocol.json").read_text()) for n in records}
+    assert protocols["no_language"]["protocol"]["instruction"] == "empty"
+    assert protocols["no_spatial"]["protocol"]["instruction"] == "stripped"
+    assert protocols["paraphrase"]["protocol"]["instruction"] == "paraphrased"
+    assert protocols["no_vision"]["protocol"]["image"] == "off"
+    assert protocols["paraphrase"]["policy"] == "wolfvla:paraphrase"
+    vision = json.loads((layout.ablations / "no_vision" / "train" / "wolfvla_train.json").read_text())
+    assert vision["settings"]["image"] is False
+    episodes = [json.loads(line) for line in (layout.ablations / "no_language" / "eval" / "episodes.jsonl").open()]
+    assert all(e["instruction"] == "" for e in episodes)
+    trained = json.loads((layout.ablations / "no_language" / "train" / "wolfvla_train.json").read_text())
+    assert trained["settings"]["instruction"] == "empty"
+    # finished variants are not redone; another study's settings are refused
+    preset = get_preset("tiny")
+    again = run_ablations(layout.dataset, layout.ablations, preset.ablations, preset.benchmark, ("full",),
+                          references.root, layout.root / "cache", progress=False)
+    assert again["full"] == records["full"]
+    # an inference switch examines the full run with its setting, training nothing
+    k1 = run_ablations(layout.dataset, layout.ablations, preset.ablations, preset.benchmark, ("k1",),
+                       references.root, layout.root / "cache", progress=False)["k1"]
+    assert not (layout.ablations / "k1" / "train").exists() and k1["training"]["run"] == records["full"]["training"]["run"]
+    assert json.loads((layout.ablations / "k1" / "eval" / "protocol.json").read_text())["policy"] == "wolfvla:k1"
+    with pytest.raises(ValueError, match="other settings"):
+        run_ablations(layout.dataset, layout.ablations, replace(preset.ablations, steps=5), preset.benchmark,
+                      ("full",), references.root, layout.root / "cache", progress=False)
+    assert "**WOLF-VLA**" in (layout.ablations / "table3.md").read_text()
+
+
+def test_a_budget_sets_the_steps_from_a_timed_calibration(main_job, tmp_path):
+    from wolfvla.studies.ablations import CALIBRATION_STEPS, VARIANTS, plan_training
+
+    _, _, out = main_job
+    ablations = replace(get_preset("tiny").ablations, budget_minutes=0.5)
+    plan = plan_training(out / "dataset", VARIANTS["full"], ablations, tmp_path / "full", out / "cache", seed=0)
+    assert plan["budget_minutes"] == 0.5 and plan["seconds_per_step"] > 0
+    assert plan["steps"] >= CALIBRATION_STEPS and plan["steps"] % 10 == 0
+    assert abs(plan["steps"] * plan["seconds_per_step"] - 30) < 10 * plan["seconds_per_step"] + 1
+    assert not (tmp_path / "full" / "calibration").exists()  # the throwaway run is gone
+    assert plan_training(out / "dataset", VARIANTS["full"], ablations, tmp_path / "full", out / "cache", 0) == plan
+
+
+def test_robustness_runs_the_same_episodes_with_pushes(studied):
+    layout, report = studied
+    robust = report["robustness"]
+    assert set(robust) == {"expert", "clone", "clone_nominal_only", "wolfvla"}
+    for policy in robust:
+        nominal, pushed = (layout.root / "robustness" / policy / s for s in ("nominal", "push"))
+        a = [json.loads(line) for line in (nominal / "episodes.jsonl").open()]
+        b = [json.loads(line) for line in (pushed / "episodes.jsonl").open()]
+        assert [r["key"] for r in a] == [r["key"] for r in b] and len(a) == 2
+        assert all(r["pushes"] == 0 for r in a) and all(r["pushes"] == 2 for r in b)
+    assert robust["expert"]["nominal"] == 100.0
+
+
+def test_paper_writes_every_table_it_has_results_for_and_names_the_rest(studied, tmp_path):
+    from wolfvla.cli import main
+
+    layout, _ = studied
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    (runs / "tiny").symlink_to(layout.root)
+    out = tmp_path / "paper"
+    assert main(["paper", "--preset", "tiny", "--runs", str(runs), "--out", str(out)]) == 0
+    report = json.loads((out / "paper.json").read_text())
+    for name in ("table1", "table2", "table3", "dataset_statistics", "robustness", "safety"):
+        assert (out / f"{name}.md").stat().st_size > 0 and (out / f"{name}.tex").read_text().startswith(r"\begin")
+    for figure in ("fig1_snapshots.png", "success_bars.png", "rom_wolfvla.png", "loss_curves.png"):
+        assert (out / figure).stat().st_size > 10_000, figure
+    missing = " ".join(m["what"] for m in report["missing"])
+    assert "act" in missing and "diffusion" in missing and "scaling" in missing  # not run in the tests
+    assert "Table III" not in missing and "robustness" not in missing
+    assert "wolfvla ablate" not in (out / "missing.md").read_text()
+    assert "benchmarks/vla_scaling.py" in (out / "missing.md").read_text()
+    # ours beside the paper's, marked
+    table2 = (out / "table2.md").read_text()
+    assert "| wolfvla |" in table2 and "| expert |" in table2 and "ACT (published)" in table2
+    table3 = (out / "table3.md").read_text()
+    assert "**w/o language**" in table3 and "**Groot-N1 w.o vision (published)**" in table3
+    # the expert breaks no limit; the table has a row for every evaluated policy
+    safety = (out / "safety.md").read_text().splitlines()
+    expert = next(line for line in safety if line.startswith("| expert |"))
+    cells = [c.strip() for c in expert.strip("|").split("|")]
+    assert cells[3] == cells[5] == "0"  # position and velocity violations
+    assert any(line.startswith("| clone |") for line in safety) and any(line.startswith("| wolfvla |") for line in safety)
+    robustness = (out / "robustness.md").read_text()
+    assert "| expert | 2 | 100.0 |" in robustness and "2 x 60 N" in robustness
+    # the main job wrote its own paper beside its results
+    assert "**w/o vision**" in (layout.root / "paper" / "table3.md").read_text()
+
+
+def test_paper_without_results_says_what_to_run(tmp_path):
+    from wolfvla.cli import main
+
+    assert main(["paper", "--preset", "tiny", "--runs", str(tmp_path)]) == 2
+    (tmp_path / "tiny").mkdir()
+    assert main(["paper", "--preset", "tiny", "--runs", str(tmp_path), "--out", str(tmp_path / "p")]) == 1
+    text = (tmp_path / "p" / "missing.md").read_text()
+    assert "wolfvla run --preset tiny" in text and "wolfvla ablate --preset tiny" in text
+
+
+def test_published_table_iii_averages_are_the_papers():
+    """The paper prints each block's average rounded; ours from the typed rows agree."""
+    from wolfvla.reports.published import TABLE_III
+
+    printed = {"Groot-N1": (99, 27, 51, 44), "Groot-N1 w.o spatial info": (99, 20, 42, 31),
+               "Groot-N1 w.o language": (99, 19, 38, 32), "Groot-N1 + Instruction paraphrasing": (99, 22, 51, 42),
+               "Groot-N1 w.o vision": (5, 0, 11, 11)}
+    for block, averages in printed.items():
+        ours = [sum(row.values()) / 6 for row in TABLE_III[block].values()]
+        assert all(abs(a - b) < 1.0 for a, b in zip(ours, averages)), (block, ours)
+
+
+def test_safety_and_robustness_tables_from_records():
+    from wolfvla.reports.tables import robustness_table, safety_table
+
+    def safety(pos, vel, tau, worst, energy, path):
+        return {"steps": 100, "position_violations": pos, "velocity_violations": vel, "torque_violations": tau,
+                "position_worst_ratio": worst, "velocity_worst_ratio": worst, "torque_worst_ratio": worst,
+                "energy_j": energy, "path_m": path, "energy_per_m": energy / path if path >= 0.25 else None}
+
+    records = {"expert": [{"safety": safety(0, 0, 0, 0.8, 200.0, 1.0)}, {"safety": safety(0, 0, 0, 0.5, 10.0, 0.0)}],
+               "policy": [{"safety": safety(3, 1, 7, 1.4, 600.0, 1.0)}, {}]}
+    markdown, latex = safety_table(records)
+    rows = {line.split("|")[1].strip(): [c.strip() for c in line.strip("|").split("|")] for line in markdown.splitlines()[2:]}
+    assert rows["expert"] == ["expert", "2", "200", "0", "0.80", "0", "0.80", "0", "0.80", "200.0", "1.00"]
+    assert rows["policy"] == ["policy", "1", "100", "3", "1.40", "1", "1.40", "7", "1.40", "600.0", "3.00"]
+    assert r"\begin{tabular}" in latex
+    table = pd.DataFrame([{"family": "squat", "horizon": "S", "distractors": False, "episodes": 4, "success": 75.0,
+                           "fell": 0.0}])
+    pushed = table.assign(success=25.0, fell=50.0)
+    markdown, _ = robustness_table({"clone": {"nominal": table, "push": pushed}}, {"count": 2, "force_n": 60.0})
+    assert "| clone | 4 | 75.0 | 25.0 | -50.0 | 0.0 | 50.0 |" in markdown
