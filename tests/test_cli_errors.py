@@ -202,3 +202,42 @@ def test_train_refuses_unknown_settings_and_a_finished_run(tiny_vla, tmp_path, c
                  "--cache", str(tiny_vla["cache"])])
     _assert_usage_error(code, capsys.readouterr().err, "train", "resume")
     assert not out.exists()
+
+
+# -- studies and the paper ---------------------------------------------------------------------
+@pytest.mark.parametrize("extra,names", [
+    (["--variants", "full", "bogus"], ["bogus", "no_vision"]),
+    (["--steps", "0"], ["--steps"]),
+    (["--steps", "10", "--budget-minutes", "5"], ["--budget-minutes"]),
+    (["--budget-minutes", "-1"], ["--budget-minutes"]),
+    (["--episodes", "0"], ["--episodes"]),
+    (["--families", "flying"], ["flying"]),
+    ([], ["not a dataset"]),
+])
+def test_ablate_bad_input(tmp_path, capsys, extra, names):
+    out = tmp_path / "ablations"
+    code = main(["ablate", "--preset", "tiny", "--dataset", str(tmp_path / "none"), "--out", str(out), *extra])
+    _assert_usage_error(code, capsys.readouterr().err, "ablate", *names)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("extra,names", [
+    (["--policies", "mystery"], ["mystery", "mystery=PATH"]),
+    (["--policies", "clone"], ["clone.pt", "does not exist"]),
+    (["--push", "0"], ["at least one push"]),
+    (["--workers", "0"], ["--workers"]),
+])
+def test_robustness_bad_input(tmp_path, capsys, extra, names):
+    out = tmp_path / "robustness"
+    code = main(["robustness", "--preset", "tiny", "--runs", str(tmp_path), "--out", str(out), *extra])
+    _assert_usage_error(code, capsys.readouterr().err, "robustness", *names)
+    assert not out.exists()
+
+
+def test_paper_bad_input(tmp_path, capsys):
+    code = main(["paper", "--preset", "tiny", "--runs", str(tmp_path)])
+    _assert_usage_error(code, capsys.readouterr().err, "paper", "wolfvla run --preset tiny")
+    (tmp_path / "tiny").mkdir()
+    (tmp_path / "file").write_text("x")
+    code = main(["paper", "--preset", "tiny", "--runs", str(tmp_path), "--out", str(tmp_path / "file")])
+    _assert_usage_error(code, capsys.readouterr().err, "paper", "not a folder")

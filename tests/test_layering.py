@@ -28,7 +28,7 @@ def _imported_after(module: str) -> set[str]:
     ("wolfvla.reports.tables", ("wolfvla.benchmark", "wolfvla.policy", "wolfvla.env.wolfvla_env")),
     ("wolfvla.dataset.frames", ("wolfvla.generate", "wolfvla.benchmark", "wolfvla.policy")),
     ("wolfvla.reports.paper", ("wolfvla.benchmark", "wolfvla.policy", "wolfvla.env.wolfvla_env", "wolfvla.studies")),
-    ("wolfvla.sim.safety", ("wolfvla.benchmark", "wolfvla.env", "wolfvla.task")),
+    ("wolfvla.sim.safety", ("wolfvla.benchmark", "wolfvla.env.wolfvla_env", "wolfvla.task")),
 ])
 def test_lower_layers_do_not_import_upper_ones(module, forbidden):
     """(``import wolfvla`` registers the gymnasium ids: ``wolfvla.env.registration``

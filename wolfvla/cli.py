@@ -336,13 +336,13 @@ def _cmd_ablate(args) -> int:
             ablations = replace(ablations, horizons=tuple(args.horizons))
         if args.workers < 1:
             raise ValueError("--workers must be at least 1")
-        if not (dataset / "meta" / "info.json").exists():
-            raise ValueError(f"--dataset {dataset} is not a dataset (no meta/info.json); run the main job or "
-                             "wolfvla generate first")
         from wolfvla.benchmark.protocol import get_benchmark
 
         get_benchmark(preset.benchmark, families=ablations.families, horizons=ablations.horizons,
                       episodes=ablations.episodes)  # a bad family fails before any training
+        if not (dataset / "meta" / "info.json").exists():
+            raise ValueError(f"--dataset {dataset} is not a dataset (no meta/info.json); run the main job or "
+                             "wolfvla generate first")
         records = run_ablations(dataset, out, ablations, preset.benchmark, variants, args.references, args.cache,
                                 workers=args.workers, seed=args.seed)
     except ValueError as exc:

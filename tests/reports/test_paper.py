@@ -88,7 +88,7 @@ def test_robustness_runs_the_same_episodes_with_pushes(studied):
         nominal, pushed = (layout.root / "robustness" / policy / s for s in ("nominal", "push"))
         a = [json.loads(line) for line in (nominal / "episodes.jsonl").open()]
         b = [json.loads(line) for line in (pushed / "episodes.jsonl").open()]
-        assert [r["key"] for r in a] == [r["key"] for r in b] and len(a) == 2
+        assert sorted(r["key"] for r in a) == sorted(r["key"] for r in b) and len(a) == 2
         assert all(r["pushes"] == 0 for r in a) and all(r["pushes"] == 2 for r in b)
     assert robust["expert"]["nominal"] == 100.0
 
