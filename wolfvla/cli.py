@@ -325,7 +325,8 @@ def _cmd_ablate(args) -> int:
                 raise ValueError("--steps must be positive, and not given with --budget-minutes")
             ablations = replace(ablations, budget_minutes=None, steps=args.steps)
         if args.set:
-            ablations = replace(ablations, overrides=(*ablations.overrides, *_parse_settings(args.set).items()))
+            ablations = replace(ablations, overrides=tuple({**dict(ablations.overrides),
+                                                           **_parse_settings(args.set)}.items()))
         if args.episodes is not None:
             if args.episodes < 1:
                 raise ValueError("--episodes must be at least 1")

@@ -162,8 +162,8 @@ def train_variant(dataset: Path, variant: Variant, preset: AblationPreset, folde
 def run_ablations(dataset: Path | str, out: Path | str, preset: AblationPreset, benchmark: str,
                   variants=tuple(VARIANTS), references_dir=None, cache_dir=None, workers: int = 1,
                   seed: int = 0, progress: bool = True) -> dict[str, dict]:
-    """Train and examine every variant (in order, a reused run before its examiners);
-    returns name -> its record."""
+    """Train and examine every variant in the order given (an examiner first trains the
+    run it reuses when that run is not trained yet); returns name -> its record."""
     from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
     from wolfvla.benchmark.protocol import evaluate, get_benchmark
     from wolfvla.benchmark.unseen import dataset_parameters
@@ -173,7 +173,8 @@ def run_ablations(dataset: Path | str, out: Path | str, preset: AblationPreset, 
     chosen = check_variants(variants)
     if not (dataset / "meta" / "info.json").exists():
         raise ValueError(f"{dataset} is not a dataset (no meta/info.json)")
-    identity = json.loads(json.dumps({"dataset": str(dataset.resolve()), "ablations": asdict(preset),
+    settings = {k: v for k, v in asdict(preset).items() if k != "variants"}  # which ones run is not a setting
+    identity = json.loads(json.dumps({"dataset": str(dataset.resolve()), "ablations": settings,
                                       "benchmark": benchmark, "seed": seed}, default=str))
     if (out / STUDY).exists() and json.loads((out / STUDY).read_text()) != identity:
         raise ValueError(f"{out} holds a study with other settings ({out / STUDY}); use another --out")
