@@ -158,7 +158,8 @@ def _benchmark_config(args):
 
     overrides = {"episodes": args.episodes, "families": tuple(args.families) if args.families else None,
                  "horizons": tuple(args.horizons) if args.horizons else None, "split": args.split,
-                 "instruction": args.instruction, "image": args.image, "state": args.state}
+                 "instruction": args.instruction, "image": args.image, "state": args.state,
+                 "sampling_seed": args.sampling_seed}
     if args.push:
         overrides["push"] = PushConfig(count=args.push, force_n=args.push_force)
     if args.no_start_perturbation:
@@ -587,6 +588,8 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--push", type=int, default=0, metavar="N", help="N seeded pushes on the torso per episode")
     evaluate.add_argument("--push-force", type=float, default=60.0, metavar="NEWTON",
                           help="force of each push, held 0.09 s (default 60 N: 5.4 N s)")
+    evaluate.add_argument("--sampling-seed", type=int, metavar="N",
+                          help="other draws of a stochastic policy (flow noise) on the same episodes (default 0)")
     evaluate.add_argument("--no-start-perturbation", action="store_true",
                           help="start every episode from the exact standing pose")
     evaluate.add_argument("--workers", type=int, default=1, help="episodes run in parallel processes")

@@ -126,6 +126,8 @@ def test_a_stochastic_policy_gives_the_same_episode_in_any_order(references):
     torch.rand(1000)  # another episode's draws in between
     again = run_episode(NoisyPolicy(), spec, config, references)
     assert first["rom_steps"] == again["rom_steps"] and first["safety"] == again["safety"]
+    other = run_episode(NoisyPolicy(), spec, get_benchmark("tiny", sampling_seed=1), references)
+    assert other["safety"] != first["safety"]  # the same episode, other draws
 
 
 class ExpertThenCollapse(ExpertPolicy):

@@ -61,6 +61,9 @@ class BenchmarkConfig:
     start: the seeded perturbation of every episode's start pose.
     split: ``eval`` (the exam) or ``validation`` (unseen plans from the training region,
         for choosing checkpoints).
+    sampling_seed: seeds a stochastic policy's draws (a flow head's starting noise) in
+        every episode together with the episode's seed; another value gives the same
+        episodes with other draws, to measure how much a success rate owes to them.
     """
 
     preset: str = "paper"
@@ -77,6 +80,7 @@ class BenchmarkConfig:
     criteria: SuccessCriteria = field(default_factory=SuccessCriteria)
     time_limit_factor: float = 1.5
     split: str = "eval"
+    sampling_seed: int = 0
 
     @property
     def task_split(self) -> str:
@@ -243,7 +247,7 @@ def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: 
     episode = env.episode_record()  # the examiner's: never handed to a learned policy
     if getattr(policy, "sees_reference", False):
         policy.give_reference(episode.reference)
-    seed_sampling(spec.scene_seed)
+    seed_sampling(spec.scene_seed + 100_000_000 * config.sampling_seed)
     policy.reset(observation)
     terminated = truncated = False
     while not (terminated or truncated):
