@@ -380,7 +380,7 @@ def _cmd_robustness(args) -> int:
                                  references_dir=args.references, workers=args.workers)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    for path in write_robustness_tables(out, results, push):
+    for path in write_robustness_tables(out, push):
         print(path.read_text(), file=sys.stderr)
     print(json.dumps({p: {s: r[s]["success"] for s in r} for p, r in results.items()}))
     return 0

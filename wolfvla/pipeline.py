@@ -193,7 +193,7 @@ def run_studies_stage(preset: Preset, out_dir: Path, references_dir: Path | None
     protocol = get_benchmark(preset.benchmark, families=part.families, horizons=part.horizons, episodes=part.episodes)
     push = PushConfig(count=2)
     pushed = run_robustness(DEFAULT_POLICIES, protocol, push, robustness, layout, layout.dataset, references, workers)
-    write_robustness_tables(robustness, pushed, push)
+    write_robustness_tables(robustness, push)
     return {"ablations": {name: {k: r[k] for k in ("success", "fell", "episodes", "wall_s")}
                           for name, r in variants.items()},
             "robustness": {policy: {s: r[s]["success"] for s in r} for policy, r in pushed.items()}}

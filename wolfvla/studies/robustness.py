@@ -77,16 +77,22 @@ def run_robustness(entries, benchmark, push, out: Path | str, layout: RunsLayout
     return results
 
 
-def write_robustness_tables(out: Path | str, results: dict[str, dict[str, dict]], push) -> list[Path]:
-    """robustness.md/.tex and safety.md/.tex (the unpushed episodes) of ``results``' policies."""
+def write_robustness_tables(out: Path | str, push) -> list[Path]:
+    """robustness.md/.tex and safety.md/.tex (the unpushed episodes) of every policy whose
+    two settings are under ``out`` with this ``push``: those of this run and of earlier ones."""
+    import json
+    from dataclasses import asdict
+
     from wolfvla.files import write_text_atomically
     from wolfvla.reports.paper import read_aggregate, read_episodes
     from wolfvla.reports.tables import robustness_table, safety_table
 
     out = Path(out)
-    tables = {"robustness": robustness_table({p: {s: read_aggregate(out / p / s) for s in SETTINGS} for p in results},
-                                             push.to_dict()),
-              "safety": safety_table({p: read_episodes(out / p / "nominal") for p in results})}
+    found = {p.name: {s: read_aggregate(p / s) for s in SETTINGS} for p in sorted(out.iterdir()) if p.is_dir()}
+    found = {p: tables for p, tables in found.items() if all(t is not None for t in tables.values())
+             and json.loads((out / p / "push" / "protocol.json").read_text())["protocol"]["push"] == asdict(push)}
+    tables = {"robustness": robustness_table(found, push.to_dict()),
+              "safety": safety_table({p: read_episodes(out / p / "nominal") for p in found})}
     written = []
     for name, (markdown, latex) in tables.items():
         write_text_atomically(out / f"{name}.md", markdown + "\n")
