@@ -248,14 +248,19 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str) -> PaperReport:
                      "The same episodes without and with seeded torso pushes; standard success.")
     else:
         report.missing.append(("the robustness table (robustness/)", f"wolfvla robustness --preset {preset}"))
-    records = {name: read_episodes(folder) for name, folder in evaluated.items()}
-    records.update({f"{p} (robustness episodes)": read_episodes(robustness_root / p / "nominal")
-                    for p in pushed if not any(r.get("safety") for r in records.get(p, []))})
+    records, borrowed = {}, []  # per policy: its evaluation's episodes, else its unpushed robustness ones
+    for name in sorted({*evaluated, *pushed}, key=lambda n: (POLICY_ORDER.index(n) if n in POLICY_ORDER else 99, n)):
+        own = read_episodes(evaluated[name]) if name in evaluated else []
+        if not any(r.get("safety") for r in own) and name in pushed:
+            own = read_episodes(robustness_root / name / "nominal")
+            borrowed.append(name)
+        records[name] = own
     if any(r.get("safety") for part in records.values() for r in part):
+        source = f" Episodes of the robustness study's unpushed runs for: {', '.join(borrowed)}." if borrowed else ""
         _write_table(out, "safety", safety_table(records), report,
                      "Limit violations in joint-steps (a joint over its limit for one 30 ms step) and the worst "
                      "ratio to the limit; torque: the servo's demanded torque against its clamp. Energy: the "
-                     "median over episodes whose base travelled at least 0.25 m.")
+                     "median over episodes whose base travelled at least 0.25 m." + source)
     else:
         report.missing.append(("the safety table (episodes with safety records)",
                                f"{main} (evaluations made before the safety meter are not measured)"))

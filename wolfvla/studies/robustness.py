@@ -88,7 +88,9 @@ def write_robustness_tables(out: Path | str, push) -> list[Path]:
     from wolfvla.reports.tables import robustness_table, safety_table
 
     out = Path(out)
-    found = {p.name: {s: read_aggregate(p / s) for s in SETTINGS} for p in sorted(out.iterdir()) if p.is_dir()}
+    folders = sorted((p for p in out.iterdir() if p.is_dir()),
+                     key=lambda p: (DEFAULT_POLICIES.index(p.name) if p.name in DEFAULT_POLICIES else 99, p.name))
+    found = {p.name: {s: read_aggregate(p / s) for s in SETTINGS} for p in folders}
     found = {p: tables for p, tables in found.items() if all(t is not None for t in tables.values())
              and json.loads((out / p / "push" / "protocol.json").read_text())["protocol"]["push"] == asdict(push)}
     tables = {"robustness": robustness_table(found, push.to_dict()),
