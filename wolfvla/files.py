@@ -1,8 +1,10 @@
 """Writing files so that a reader never sees half of one: to a temporary name beside it,
-then renamed over it (atomic on one file system)."""
+then renamed over it (atomic on one file system); and reading the one file that grows
+line by line instead (a JSON-lines log a kill may have cut short)."""
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
 
@@ -17,3 +19,18 @@ def write_text_atomically(path: Path | str, text: str) -> Path:
     tmp.write_text(text)
     os.replace(tmp, path)
     return path
+
+
+def read_json_lines(path: Path | str) -> list[dict]:
+    """The records of a JSON-lines file up to its first unreadable line (the one a kill
+    cut short); [] when there is no file."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    records = []
+    for line in path.read_text().splitlines():
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError:
+            break
+    return records

@@ -27,7 +27,7 @@ import numpy as np
 from tqdm import tqdm
 
 from wolfvla.benchmark.metrics import ROM_METRICS, rom_normaliser, step_roms
-from wolfvla.files import write_text_atomically
+from wolfvla.files import read_json_lines, write_text_atomically
 from wolfvla.ocp.skills import SKILLS
 from wolfvla.scene.tasks import HORIZONS
 from wolfvla.task.pushes import PushConfig
@@ -290,15 +290,7 @@ def _read_done(out: Path, identity: dict) -> list[dict]:
     stored = json.loads(protocol_file.read_text())
     if stored != identity:
         raise ValueError(f"{out} holds results of another protocol or policy; use another --out")
-    if not episodes_file.exists():
-        return []
-    records = []
-    for line in episodes_file.read_text().splitlines():
-        try:
-            records.append(json.loads(line))
-        except json.JSONDecodeError:  # a line cut short by a kill: that episode runs again
-            break
-    return records
+    return read_json_lines(episodes_file)  # an episode whose line a kill cut short runs again
 
 
 def evaluate(policy, config: BenchmarkConfig, out: Path | str, references_dir: Path | str | None = DEFAULT_DIR,

@@ -22,7 +22,9 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from wolfvla.dataset.stats import ABBREVIATIONS
-from wolfvla.files import write_text_atomically
+from wolfvla.files import read_json_lines, write_text_atomically
+from wolfvla.reports.tables import (STAIRS, ablation_table, comparison_table, robustness_table, safety_table,
+                                    table1)
 from wolfvla.results_layout import RunsLayout
 
 POLICY_ORDER = ("wolfvla", "act", "diffusion", "clone", "clone_nominal_only", "expert", "stand", "zero")
@@ -36,16 +38,7 @@ def read_aggregate(folder: Path | str) -> pd.DataFrame | None:
 
 
 def read_episodes(folder: Path | str) -> list[dict]:
-    path = Path(folder) / "episodes.jsonl"
-    if not path.exists():
-        return []
-    records = []
-    for line in path.read_text().splitlines():
-        try:
-            records.append(json.loads(line))
-        except json.JSONDecodeError:  # a line cut short by a kill
-            break
-    return records
+    return read_json_lines(Path(folder) / "episodes.jsonl")
 
 
 def evaluated_policies(layout: RunsLayout) -> dict[str, Path]:
@@ -79,7 +72,7 @@ def success_bars(tables: dict[str, pd.DataFrame], path: Path) -> Path:
         values = []
         for family in families:
             part = table[table["family"] == family]
-            column = "soft_success" if family in ("stairs_up", "stairs_up_down") else "success"
+            column = "soft_success" if family in STAIRS else "success"
             values.append(float(np.average(part[column].fillna(0), weights=part["episodes"])) if len(part) else 0.0)
         ax.bar(np.arange(len(families)) + k * width, values, width, label=policy)
     ax.set_xticks(np.arange(len(families)) + width * (len(tables) - 1) / 2, [ABBREVIATIONS[f] for f in families])
@@ -170,8 +163,6 @@ def _write_table(out: Path, name: str, tables: tuple[str, str], report: PaperRep
 def regenerate(layout: RunsLayout, out: Path | str, preset: str) -> PaperReport:
     """Every table and figure whose results are on disk; the rest named as missing."""
     from wolfvla.reports import published
-    from wolfvla.reports.tables import (ablation_table, comparison_table, robustness_table, safety_table,
-                                        table1)
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
