@@ -36,6 +36,12 @@ def _fmt(value) -> str:
     return "-" if value is None or (isinstance(value, float) and np.isnan(value)) else f"{value:.1f}"
 
 
+def _success_cells(table: pd.DataFrame, family: str) -> list[float]:
+    """A task's success (stairs: soft success) per S/M/L x {No Dist., Dist.}; NaN where not run."""
+    return [np.nan if (row := _cell(table, family, h, d)) is None else
+            (row["soft_success"] if family in STAIRS else row["success"]) for h in HORIZONS for d in SETTINGS]
+
+
 def _task_row(table, family):
     cells, successes, standard = [], [], []
     for horizon in HORIZONS:
@@ -92,17 +98,8 @@ def _latex_table1(body, policy) -> str:
 def table_success(table: pd.DataFrame, policy: str, per_task: bool) -> tuple[str, str]:
     """Success only (stairs: soft success), S/M/L x {No Dist., Dist.} and the average."""
     families = [f for f in ABBREVIATIONS if f in set(table["family"])]
-    rows = []
-    values_by_task = []
-    for family in families:
-        values = []
-        for horizon in HORIZONS:
-            for distractors in SETTINGS:
-                row = _cell(table, family, horizon, distractors)
-                values.append(np.nan if row is None else (row["soft_success"] if family in STAIRS else row["success"]))
-        values_by_task.append(values)
-        rows.append([ABBREVIATIONS[family]] + [_fmt(v) for v in values] + [_fmt(float(_nanmean(values)))])
-    means = _nanmean(values_by_task, axis=0)
+    rows = _success_rows(table)
+    means = _nanmean([_success_cells(table, family) for family in families], axis=0)
     all_row = ["All"] + [_fmt(float(m)) for m in means] + [_fmt(float(_nanmean(means)))]
     rows = rows if per_task else [all_row]
     header = ["Tasks"] + [f"{h} {'Dist.' if d else 'No Dist.'}" for h in HORIZONS for d in SETTINGS] + ["Avg. Succ."]
@@ -131,9 +128,7 @@ def comparison_table(measured: dict[str, pd.DataFrame], published: dict | None =
     rows = []
     for label, table in measured.items():
         chosen = [f for f in ABBREVIATIONS if f in set(table["family"]) and (families is None or f in families)]
-        values = [[np.nan if (row := _cell(table, f, h, d)) is None else
-                   (row["soft_success"] if f in STAIRS else row["success"]) for h in HORIZONS for d in SETTINGS]
-                  for f in chosen]
+        values = [_success_cells(table, f) for f in chosen]
         means = _nanmean(values, axis=0) if values else [np.nan] * len(header[1:-1])
         rows.append([label] + [_fmt(float(m)) for m in means] + [_fmt(float(_nanmean(means)))])
     for label, (cells, average) in published.items():
@@ -152,8 +147,7 @@ def _success_rows(table: pd.DataFrame) -> list[list[str]]:
     """Per task: success (stairs: soft) per S/M/L x {No Dist., Dist.}, then the average."""
     rows = []
     for family in [f for f in ABBREVIATIONS if f in set(table["family"])]:
-        values = [np.nan if (row := _cell(table, family, h, d)) is None else
-                  (row["soft_success"] if family in STAIRS else row["success"]) for h in HORIZONS for d in SETTINGS]
+        values = _success_cells(table, family)
         rows.append([ABBREVIATIONS[family]] + [_fmt(v) for v in values] + [_fmt(float(_nanmean(values)))])
     return rows
 
