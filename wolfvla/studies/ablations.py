@@ -15,7 +15,6 @@ and its episodes.
 
 from __future__ import annotations
 
-import csv
 import json
 import shutil
 import time
@@ -75,7 +74,6 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
     Variant("m1", "VL refresh every step (m = 1)", config={"vl_refresh_every": 1}),
     Variant("m10", "VL refresh every 10 steps", config={"vl_refresh_every": 10}),
 )}
-PAPER_VARIANTS = tuple(v.name for v in VARIANTS.values() if v.paper)
 
 
 def check_variants(names) -> tuple[str, ...]:
@@ -106,14 +104,13 @@ def seconds_per_step(dataset: Path, variant: Variant, preset: AblationPreset, fo
                      seed: int) -> float:
     """Times ``CALIBRATION_STEPS`` steps of the variant's own training (its model, its
     batch), past the first few, in a throwaway run."""
-    from wolfvla.policy.vla.train import LOG, train_vla
+    from wolfvla.policy.vla.train import read_log, train_vla
 
     shutil.rmtree(folder, ignore_errors=True)
     settings = replace(_train_settings(variant, preset, CALIBRATION_STEPS, seed), save_every=CALIBRATION_STEPS,
                        log_every=CALIBRATION_SKIP)
     train_vla(dataset, folder, settings, _overrides(variant, preset), progress=False, cache_dir=cache_dir)
-    with open(folder / LOG) as f:
-        rows = [{k: float(v) for k, v in row.items()} for row in csv.DictReader(f)]
+    rows = read_log(folder)
     shutil.rmtree(folder, ignore_errors=True)
     first, last = rows[0], rows[-1]
     return (last["elapsed_s"] - first["elapsed_s"]) / (last["step"] - first["step"])
@@ -142,7 +139,7 @@ def train_variant(dataset: Path, variant: Variant, preset: AblationPreset, folde
                   seed: int, progress: bool) -> dict:
     """Train (or finish training) one variant's run in ``folder/train``; its plan and the
     wall-clock of the training steps."""
-    from wolfvla.policy.vla.train import LOG, train_vla
+    from wolfvla.policy.vla.train import read_log, train_vla
 
     plan = plan_training(dataset, variant, preset, folder, cache_dir, seed)
     run = folder / "train"
@@ -153,9 +150,7 @@ def train_variant(dataset: Path, variant: Variant, preset: AblationPreset, folde
                   resume=last.exists(), progress=progress, cache_dir=cache_dir)
         plan = {**plan, "train_call_wall_s": round(time.perf_counter() - started, 1)}
         write_text_atomically(folder / PLAN, json.dumps(plan, indent=1))
-    with open(run / LOG) as f:
-        steps_s = float(list(csv.DictReader(f))[-1]["elapsed_s"])
-    return {**plan, "train_steps_wall_s": round(steps_s, 1)}
+    return {**plan, "train_steps_wall_s": round(read_log(run)[-1]["elapsed_s"], 1)}
 
 
 # -- the study ---------------------------------------------------------------------------------

@@ -164,7 +164,7 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
             "episodes": samples.episodes, "frames": len(samples),
             "parameters_trained": sum(p.numel() for p in policy.parameters())}, indent=1))
     policy, optimizer, scheduler = accelerator.prepare(policy, optimizer, scheduler)
-    log_rows = _read_log(out, up_to=step)
+    log_rows = read_log(out, up_to=step)
     clip = config.optimizer_grad_clip_norm
     policy.train()
     bar = tqdm(total=settings.steps, initial=step, desc="training WOLF-VLA", unit="step", disable=not progress)
@@ -208,8 +208,9 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     return _last_checkpoint(out) / "pretrained_model"
 
 
-def _read_log(out: Path, up_to: int) -> list[dict]:
-    path = out / LOG
+def read_log(out: Path | str, up_to: float = float("inf")) -> list[dict]:
+    """The rows of a run's ``train_log.csv`` up to step ``up_to`` (all by default)."""
+    path = Path(out) / LOG
     if not path.exists():
         return []
     with open(path) as f:
@@ -226,7 +227,7 @@ def plot_loss(out: Path | str) -> Path | None:
     from matplotlib.figure import Figure  # no pyplot: a notebook's backend stays as it is
 
     out = Path(out)
-    rows = _read_log(out, up_to=10**12)
+    rows = read_log(out)
     if not rows:
         return None
     fig = Figure(figsize=(6, 3.2))
