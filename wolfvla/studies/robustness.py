@@ -5,8 +5,8 @@
 The paper claims that the policy recovers from perturbations; this measures it. Every
 policy runs the same part of the protocol twice, once as it is and once with seeded
 pushes on the torso (``wolfvla.task.pushes``), into ``<out>/<policy>/nominal`` and
-``<out>/<policy>/push``; both resume like any evaluation. The expert executes its OC
-reference with the servos alone (no feedback beyond them), the bar every learned policy
+``<out>/<policy>/push``; both resume like any evaluation. The expert is the OC feedback
+controller on the episode's reference (its Riccati gains), the bar every learned policy
 is read against.
 """
 
@@ -36,19 +36,15 @@ def parse_policy(entry: str, layout: RunsLayout) -> tuple[str, Path | None]:
 
 
 def load_policy(name: str, path: Path | None, threads: int | None):
-    from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
-    from wolfvla.benchmark.policies import ExpertPolicy
+    """The expert, a clone (``clone.pt``) or a LeRobot checkpoint, named ``name``."""
+    from wolfvla.benchmark.policies import make_policy
 
     if path is None:
-        return ExpertPolicy()
+        return make_policy("expert")
     if not path.exists():
         raise ValueError(f"{name}: {path} does not exist (run the main job, or give {name}=PATH)")
-    if path.suffix == ".pt":
-        from wolfvla.policy.clone.modeling_clone import ClonePolicy
-
-        policy = ClonePolicy.load(path)
-    else:
-        policy = LeRobotCheckpointPolicy(path, threads=threads)
+    policy = (make_policy("clone", checkpoint=str(path)) if path.suffix == ".pt"
+              else make_policy(str(path), threads=threads))
     policy.name = name
     return policy
 
