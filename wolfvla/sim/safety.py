@@ -29,7 +29,9 @@ MIN_PATH_M = 0.25
 
 
 class SafetyMeter:
-    """Accumulates the limit checks and the energy of one rollout in one World."""
+    """Records what the checks need at every control step of one rollout in one World
+    (a few index reads: it sits in the environment's step) and checks it all at once in
+    ``summary``."""
 
     def __init__(self, world):
         robot = world.robot
@@ -38,43 +40,43 @@ class SafetyMeter:
         self._q_adr, self._v_adr = robot.mj_qpos_adr, robot.mj_dof_adr
         self._actuator = robot.mj_actuator_of_joint
         self._root = robot.mj_root_qpos_adr
-        lower, upper = robot.lower_position_limit, robot.upper_position_limit
-        self._centre, self._half = (upper + lower) / 2, (upper - lower) / 2
-        self._tolerance = POSITION_TOLERANCE_RAD / self._half
-        self._velocity_limit, self._effort_limit = robot.velocity_limit, robot.effort_limit
-        self._kp, self._kv = robot.servo_kp, robot.servo_kv
+        self._robot = robot
         self._dt = world.control_period_s
-        self.steps = 0
-        self.counts = {"position": 0, "velocity": 0, "torque": 0}
-        self.worst = {"position": 0.0, "velocity": 0.0, "torque": 0.0}
-        self.energy_j = 0.0
-        self.path_m = 0.0
-        self._xy = self._qpos[self._root:self._root + 2].copy()
+        self._start_xy = self._qpos[self._root:self._root + 2].copy()
+        self._rows: dict[str, list[np.ndarray]] = {"q": [], "qd": [], "ctrl": [], "force": [], "xy": []}
+
+    @property
+    def steps(self) -> int:
+        return len(self._rows["q"])
 
     def update(self) -> None:
         """Read the state after a control step."""
-        q, qd = self._qpos.take(self._q_adr), self._qvel.take(self._v_adr)
-        ratios = {
-            "position": np.abs(q - self._centre) / self._half,
-            "velocity": np.abs(qd) / self._velocity_limit,
-            "torque": np.abs(self._kp * (self._ctrl.take(self._actuator) - q) - self._kv * qd) / self._effort_limit,
-        }
-        over = {"position": ratios["position"] > 1.0 + self._tolerance,
-                "velocity": ratios["velocity"] > 1.0, "torque": ratios["torque"] > 1.0}
-        for name, ratio in ratios.items():
-            self.counts[name] += int(np.count_nonzero(over[name]))
-            self.worst[name] = max(self.worst[name], float(ratio.max()))
-        self.energy_j += float(np.abs(self._force.take(self._actuator) * qd).sum()) * self._dt
-        xy = self._qpos[self._root:self._root + 2]
-        self.path_m += float(np.hypot(*(xy - self._xy)))
-        self._xy = xy.copy()
-        self.steps += 1
+        rows = self._rows
+        rows["q"].append(self._qpos.take(self._q_adr))
+        rows["qd"].append(self._qvel.take(self._v_adr))
+        rows["ctrl"].append(self._ctrl.take(self._actuator))
+        rows["force"].append(self._force.take(self._actuator))
+        rows["xy"].append(self._qpos[self._root:self._root + 2].copy())
 
     def summary(self) -> dict:
         """Counts (joint-steps), worst ratios, energy and energy per metre (None when the
         base moved less than ``MIN_PATH_M``, as in a squat or a turn on the spot)."""
+        robot = self._robot
+        n = len(robot.actuated_joints)
+        q, qd, ctrl, force = (np.array(self._rows[k]).reshape(-1, n) for k in ("q", "qd", "ctrl", "force"))
+        lower, upper = robot.lower_position_limit, robot.upper_position_limit
+        centre, half = (upper + lower) / 2, (upper - lower) / 2
+        ratios = {
+            "position": np.abs(q - centre) / half,
+            "velocity": np.abs(qd) / robot.velocity_limit,
+            "torque": np.abs(robot.servo_kp * (ctrl - q) - robot.servo_kv * qd) / robot.effort_limit,
+        }
+        bounds = {"position": 1.0 + POSITION_TOLERANCE_RAD / half, "velocity": 1.0, "torque": 1.0}
+        xy = np.vstack([self._start_xy, *self._rows["xy"]])
+        energy_j = float(np.abs(force * qd).sum()) * self._dt
+        path_m = float(np.hypot(*np.diff(xy, axis=0).T).sum())
         return {"steps": self.steps,
-                **{f"{name}_violations": count for name, count in self.counts.items()},
-                **{f"{name}_worst_ratio": round(value, 4) for name, value in self.worst.items()},
-                "energy_j": round(self.energy_j, 2), "path_m": round(self.path_m, 3),
-                "energy_per_m": round(self.energy_j / self.path_m, 2) if self.path_m >= MIN_PATH_M else None}
+                **{f"{name}_violations": int(np.count_nonzero(r > bounds[name])) for name, r in ratios.items()},
+                **{f"{name}_worst_ratio": round(float(r.max(initial=0.0)), 4) for name, r in ratios.items()},
+                "energy_j": round(energy_j, 2), "path_m": round(path_m, 3),
+                "energy_per_m": round(energy_j / path_m, 2) if path_m >= MIN_PATH_M else None}
