@@ -1,21 +1,24 @@
-"""WOLF-VLA speed on this machine: training samples/s with and without the feature cache,
-and the closed-loop latency against the 30 ms control step.
+"""WOLF-VLA speed on this machine, the default fast head beside the DiT: training
+samples/s from the feature cache, and the closed-loop latency against the 30 ms step.
 
-    .venv/bin/python benchmarks/vla_speed.py [--dataset DIR] [--threads 2] [--repeats 20]
+    .venv/bin/python benchmarks/vla_speed.py [--dataset DIR] [--threads 2] [--repeats 20] [--json PATH]
 
-Closed loop runs at two rates: the action module (state token + K Euler steps of the
-DiT over an H-step chunk) every step, the vision-language refresh (E_vis on the current
-frame + the adapter; instruction tokens are cached per text) every m steps, so the
-amortised cost per step is action + refresh / m; it must fit in 30 ms. Training speed
-is measured on the same batches read from the cache (as ``wolfvla train`` does) and
-encoded from images on the fly (what training without the cache would pay for E_vis;
-video decoding, which it would also pay, is not counted). Results are printed as ratios
-to references measured in the same run (the 30 ms budget; the cached training step).
+Closed loop runs at two rates: the action module (K Euler steps of the expert over an
+H-step chunk) every step, the vision-language refresh (E_vis on the current frame and
+the VL module; instruction tokens are cached per text) every m steps, so the amortised
+cost per step is action + refresh / m; it must fit in 30 ms. Training speed is measured
+on batches read from the cache as ``wolfvla train`` reads them, at each expert's own
+batch size (256 for the MLP, 32 for the DiT), with the same fused AdamW; for the DiT
+also with E_vis run on the fly (what training without the cache would pay; video
+decoding, which it would also pay, is not counted). Ratios are to references measured
+in the same run (the 30 ms budget; the DiT's cached training). ``--json`` writes the
+default head's ``train_samples_per_s`` and ``closed_loop_ms_per_step`` (and the DiT's).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import time
 from pathlib import Path
@@ -23,6 +26,7 @@ from pathlib import Path
 import torch
 
 CONTROL_PERIOD_MS = 30.0
+EXPERTS = ("mlp", "dit")
 
 
 def timed(fn, repeats: int, warmup: int = 2) -> float:
@@ -37,15 +41,7 @@ def timed(fn, repeats: int, warmup: int = 2) -> float:
     return statistics.median(times)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--dataset", default="data/benchmark/clone_feedback/dataset")
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--repeats", type=int, default=20)
-    parser.add_argument("--batch", type=int, default=32)
-    args = parser.parse_args()
-    torch.set_num_threads(args.threads)
-
+def closed_loop(expert: str, repeats: int) -> dict:
     from lerobot.configs.types import FeatureType, PolicyFeature
 
     from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
@@ -53,52 +49,44 @@ def main() -> None:
 
     inputs = {"observation.state": PolicyFeature(FeatureType.STATE, (63,)),
               "observation.images.ego": PolicyFeature(FeatureType.VISUAL, (3, 224, 224))}
-    config = WolfVLAConfig(input_features=inputs, device="cpu", push_to_hub=False,
+    config = WolfVLAConfig(input_features=inputs, device="cpu", push_to_hub=False, expert=expert,
                            output_features={"action": PolicyFeature(FeatureType.ACTION, (25,))})
     policy = WolfVLAPolicy(config).eval()
-    instruction = "Walk forward <DIST>1.35 m</DIST> to the red cube."
     image = torch.rand(1, 3, 224, 224)
-    obs = {"observation.state": torch.zeros(1, 63), "observation.images.ego": image, "task": [instruction]}
-    print(f"WOLF-VLA: {sum(p.numel() for p in policy.parameters()) / 1e6:.2f}M trained parameters, "
-          f"H={config.chunk_size}, K={config.num_inference_steps}, m={config.vl_refresh_every}, "
-          f"{args.threads} threads")
-
+    obs = {"observation.state": torch.zeros(1, 63), "observation.images.ego": image,
+           "task": ["Walk forward <DIST>1.35 m</DIST> to the red cube."]}
     with torch.inference_mode():
         policy.vision_language(obs)  # loads the encoders, caches the instruction's tokens
         context = policy.vision_language(obs)
-        refresh_ms = timed(lambda: policy.vision_language(obs, history=None), args.repeats)
-        vision_ms = timed(lambda: policy.encoders.vision.forward_features(image), args.repeats)
-        action_ms = timed(lambda: policy._sample(policy.expert.state_token(obs["observation.state"]), *context),
-                          args.repeats)
+        refresh_ms = timed(lambda: policy.vision_language(obs, history=None), repeats)
+        vision_ms = timed(lambda: policy.encoders.vision.forward_features(image), repeats)
+        action_ms = timed(lambda: policy._sample(policy._condition(obs), context), repeats)
         policy.reset()
-        loop_ms = timed(lambda: policy.select_action(obs), 3 * args.repeats, warmup=3)
-    amortised = action_ms + refresh_ms / config.vl_refresh_every
-    rows = [("action module (state token + K Euler steps)", action_ms),
-            ("vision-language refresh (E_vis + adapter)", refresh_ms),
-            ("  of which E_vis on one frame", vision_ms),
-            (f"amortised per step (action + refresh / {config.vl_refresh_every})", amortised),
-            ("select_action, measured over steps", loop_ms)]
-    print(f"\n| closed loop, {args.threads} threads | ms | / 30 ms step |\n|---|---:|---:|")
-    for name, ms in rows:
-        print(f"| {name} | {ms:.1f} | {ms / CONTROL_PERIOD_MS:.2f} |")
-    print(f"\nfits the 30 ms control step: {'yes' if amortised <= CONTROL_PERIOD_MS else 'NO'}")
+        loop_ms = timed(lambda: policy.select_action(obs), 3 * repeats, warmup=3)
+    return {"parameters": sum(p.numel() for p in policy.parameters()), "config": config, "action_ms": action_ms,
+            "refresh_ms": refresh_ms, "vision_ms": vision_ms, "loop_ms": loop_ms,
+            "amortised_ms": action_ms + refresh_ms / config.vl_refresh_every}
 
-    dataset = Path(args.dataset)
-    if not (dataset / "meta" / "info.json").exists():
-        print(f"\n(no dataset at {dataset}: training speed not measured)")
-        return
+
+def training(expert: str, dataset: Path, repeats: int, uncached: bool) -> dict:
     from wolfvla.policy.vla.cache import build_feature_cache
-    from wolfvla.policy.vla.samples import CachedSamples
-    from wolfvla.policy.vla.train import make_config
+    from wolfvla.policy.vla.modeling_wolfvla import WolfVLAPolicy
+    from wolfvla.policy.vla.samples import CachedSamples, plan_phrasings
+    from wolfvla.policy.vla.train import BATCH_SIZES, build_optimizer, make_config
+    from wolfvla.dataset.writer import read_episodes_table
 
-    train_config = make_config(dataset)
-    cache = build_feature_cache(dataset, train_config.vl_refresh_every, progress=True)
-    unit = {"mean": torch.zeros(63), "std": torch.ones(63)}
-    samples = CachedSamples(dataset, cache, train_config, {"observation.state": unit,
-                                                           "action": {"mean": torch.zeros(25), "std": torch.ones(25)}})
-    model = WolfVLAPolicy(train_config)
-    optimizer = train_config.get_optimizer_preset().build(model.parameters())
-    model.train()
+    config = make_config(dataset, expert=expert)
+    table = read_episodes_table(dataset)
+    phrasings = plan_phrasings(table, config.instruction_phrasings) \
+        if expert == "mlp" and config.instruction_resampling else None
+    texts = set(table["instruction"]) | {t for group in (phrasings or {}).values() for t in group}
+    cache = build_feature_cache(dataset, config.vl_refresh_every, progress=True, texts=sorted(texts))
+    unit = {"observation.state": {"mean": torch.zeros(63), "std": torch.ones(63)},
+            "action": {"mean": torch.zeros(25), "std": torch.ones(25)}}
+    samples = CachedSamples(dataset, cache, config, unit, phrasings=phrasings)
+    model = WolfVLAPolicy(config).train()
+    optimizer = build_optimizer(config, model)
+    batch_size = BATCH_SIZES[expert]
 
     def step(batch):
         loss, _ = model(batch)
@@ -107,23 +95,66 @@ def main() -> None:
         optimizer.step()
 
     def cached():
-        step(samples.batch(torch.randint(len(samples), (args.batch,))))
+        step(samples.batch(torch.randint(len(samples), (batch_size,))))
 
-    frames = len(train_config.frame_offsets)
-    images = torch.rand(args.batch * frames, 3, 224, 224)
+    out = {"batch": batch_size, "cached_ms": timed(cached, max(repeats, 5), warmup=3)}
+    if uncached:
+        frames = len(config.frame_offsets)
+        images = torch.rand(batch_size * frames, 3, 224, 224)
 
-    def uncached():  # the same step, E_vis run on every sample's frames instead of read from the cache
-        batch = samples.batch(torch.randint(len(samples), (args.batch,)))
-        with torch.no_grad():
-            batch["vision_features"] = model.encoders.vision.forward_features(images).unflatten(0, (args.batch, frames))
-        step(batch)
+        def on_the_fly():  # the same step, E_vis run on every sample's frames instead of read from the cache
+            batch = samples.batch(torch.randint(len(samples), (batch_size,)))
+            with torch.no_grad():
+                batch["vision_features"] = model.encoders.vision.forward_features(images).unflatten(
+                    0, (batch_size, frames))
+            step(batch)
 
-    cached_ms = timed(cached, max(args.repeats // 2, 5))
-    uncached_ms = timed(uncached, 3, warmup=1)
-    print(f"\n| training, batch {args.batch}, {args.threads} threads | ms / step | samples/s | "
-          f"x cached |\n|---|---:|---:|---:|")
-    for name, ms in (("from the feature cache", cached_ms), ("E_vis on the fly (no cache)", uncached_ms)):
-        print(f"| {name} | {ms:.0f} | {1000 * args.batch / ms:.0f} | {ms / cached_ms:.1f} |")
+        out["uncached_ms"] = timed(on_the_fly, 3, warmup=1)
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--dataset", default="data/probe/dataset", help="a dataset to train from (its cache is "
+                                                                         "built if missing)")
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--json", type=Path, metavar="PATH", help="write the measured figures here")
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+
+    loops = {expert: closed_loop(expert, args.repeats) for expert in EXPERTS}
+    print(f"WOLF-VLA on {args.threads} threads; default expert mlp "
+          f"({loops['mlp']['parameters'] / 1e6:.2f}M trained parameters) beside the DiT "
+          f"({loops['dit']['parameters'] / 1e6:.2f}M); H=16, K=4, m=3")
+    print(f"\n| closed loop, ms | mlp | dit | mlp / 30 ms step |\n|---|---:|---:|---:|")
+    for key, name in (("action_ms", "action module (K Euler steps)"), ("refresh_ms", "vision-language refresh"),
+                      ("vision_ms", "  of which E_vis on one frame"), ("amortised_ms", "amortised per step"),
+                      ("loop_ms", "select_action, measured over steps")):
+        print(f"| {name} | {loops['mlp'][key]:.1f} | {loops['dit'][key]:.1f} | "
+              f"{loops['mlp'][key] / CONTROL_PERIOD_MS:.2f} |")
+    print(f"\nthe default fits the 30 ms control step: {'yes' if loops['mlp']['loop_ms'] <= CONTROL_PERIOD_MS else 'NO'}")
+    figures = {"threads": args.threads, "closed_loop_ms_per_step": round(loops["mlp"]["loop_ms"], 2),
+               "dit_closed_loop_ms_per_step": round(loops["dit"]["loop_ms"], 2)}
+
+    dataset = Path(args.dataset)
+    if (dataset / "meta" / "info.json").exists():
+        runs = {expert: training(expert, dataset, args.repeats, uncached=expert == "dit") for expert in EXPERTS}
+        reference = runs["dit"]["cached_ms"] / runs["dit"]["batch"]
+        print(f"\n| training, {args.threads} threads | batch | ms / step | samples/s | x DiT's samples/s |"
+              f"\n|---|---:|---:|---:|---:|")
+        rows = [("mlp from the feature cache", runs["mlp"]["batch"], runs["mlp"]["cached_ms"]),
+                ("dit from the feature cache", runs["dit"]["batch"], runs["dit"]["cached_ms"]),
+                ("dit, E_vis on the fly (no cache)", runs["dit"]["batch"], runs["dit"]["uncached_ms"])]
+        for name, batch, ms in rows:
+            print(f"| {name} | {batch} | {ms:.0f} | {1000 * batch / ms:.0f} | {reference / (ms / batch):.1f} |")
+        figures["train_samples_per_s"] = round(1000 * runs["mlp"]["batch"] / runs["mlp"]["cached_ms"])
+        figures["dit_train_samples_per_s"] = round(1000 * runs["dit"]["batch"] / runs["dit"]["cached_ms"])
+    else:
+        print(f"\n(no dataset at {dataset}: training speed not measured; benchmarks/vla_probe.py makes one)")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(figures, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -17,8 +17,13 @@
 # WOLF-VLA reads the ego image, the tagged instruction and the robot's state, and
 # predicts a chunk of 16 delta joint targets with a flow-matching action expert. The
 # paper fine-tunes GR00T N1.5-3B; here the same shape is built from encoders that ship
-# inside PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2, both frozen), a small
-# vision-language adapter and a DiT action expert, sized for a CPU. From the command line:
+# inside PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2, both frozen) and one of two
+# action experts: the CPU default, a flow-matching MLP over the whole chunk conditioned
+# on a small vector (the state, the tags' numbers and a narrow, gated vision-language
+# summary), or GR00T's layout (`expert=dit`: a VL adapter and a DiT), the one a GPU
+# would train. Why the small vector: wide vision-language features name the training
+# episode, and a head given them memorises episodes instead of learning the feedback
+# law (`benchmarks/results/vla_probe.md`). From the command line:
 #
 #     wolfvla train --policy wolfvla --preset small --dataset data/datasets/small --out data/vla/run
 #     wolfvla select-checkpoint data/vla/run --preset small --workers 2
@@ -53,8 +58,8 @@ print(dataset, pd.read_parquet(dataset / "meta" / "wolfvla_episodes.parquet").sh
 # %% [markdown]
 # ## The architecture
 # Frozen parts in grey, trained parts in blue with their parameter counts. The
-# vision-language tokens are refreshed every m = 3 control steps (GR00T's two rates);
-# the state token and the action expert run every 30 ms step, and only the first action
+# vision-language summary is refreshed every m = 3 control steps (GR00T's two rates);
+# the state and the action expert run every 30 ms step, and only the first action
 # of each chunk is executed: the actions are deltas from the *measured* joints, so
 # running a chunk open loop would be replay, and replay falls.
 
@@ -82,8 +87,10 @@ print(cache.path.name, "vision rows", cache.vision.shape, "instructions", len(ca
 
 # %% [markdown]
 # ## A short training run
-# The paper's recipe (AdamW, warm-up and cosine decay, gradient clipping, batch 32),
-# LeRobot's checkpoint layout, a CSV log and the loss curve.
+# The paper's recipe (AdamW, warm-up and cosine decay, gradient clipping) at the fast
+# head's batch of 256, LeRobot's checkpoint layout, a CSV log and the loss curve. Each
+# sample reads a random phrasing of its own plan's task (instruction resampling), so the
+# cache holds every phrasing.
 
 # %%
 from wolfvla.policy.vla.train import TrainSettings, train_vla

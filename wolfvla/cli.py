@@ -261,7 +261,7 @@ def _cmd_train(args) -> int:
                                  log_every=preset.vla.log_every, seed=args.seed, nominal_only=args.nominal_only,
                                  plans_per_family=args.plans_per_family, image=args.image == "on",
                                  state=args.state, instruction=args.instruction,
-                                 batch_size=args.batch_size or 32)
+                                 batch_size=args.batch_size)
         overrides = {**dict(preset.vla.overrides), **overrides}
         checkpoint = train_vla(dataset, out, settings, overrides, resume=args.resume, cache_dir=args.cache)
     except (ValueError, FileExistsError) as exc:
@@ -616,7 +616,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="policy settings, e.g. head=regression num_inference_steps=10 numeric_tags=true")
     train.add_argument("--steps", type=int, help="optimiser steps (default: the preset's)")
     train.add_argument("--save-every", type=int, help="checkpoint period in steps (default: the preset's)")
-    train.add_argument("--batch-size", type=int, help="default: 32 for wolfvla, the preset's for the baselines")
+    train.add_argument("--batch-size", type=int, help="default: 256 for wolfvla (32 with expert=dit), the preset's for the baselines")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--nominal-only", action="store_true", help="train on the nominal rollouts only (no DART)")
     train.add_argument("--plans-per-family", type=int, help="train on this many plans per family (data scaling)")

@@ -34,12 +34,13 @@ class StandConfig:
 class VLAPreset:
     """How long WOLF-VLA trains on a preset (the settings of ``wolfvla train``).
 
-    steps: optimiser steps at batch 32; save_every: checkpoint period (validation picks
-    among them); validation_families: the families whose validation tasks choose the
-    checkpoint (None: every family); overrides: WolfVLAConfig fields changed from their
-    defaults. The small preset trains a from-scratch, CPU-sized model and takes a 3e-4
-    peak learning rate instead of the paper's 1e-4, which was set for fine-tuning a
-    pretrained 3B model.
+    steps: optimiser steps at the expert's batch size (256 for the default MLP head);
+    save_every: checkpoint period (validation picks among them); validation_families: the
+    families whose validation tasks choose the checkpoint (None: every family);
+    overrides: WolfVLAConfig fields changed from their defaults. The small preset trains
+    the fast head 25k steps (6.4M samples, the walk-forward probe's budget), with its
+    from-scratch 1e-3 learning rate (the paper's 1e-4 was set for fine-tuning a
+    pretrained 3B model).
     """
 
     steps: int = 30_000
@@ -76,7 +77,8 @@ class AblationPreset:
 
     budget_minutes: training wall-clock per trained variant; its steps come from a timed
     calibration run (None: ``steps`` exactly, as the tiny preset does for speed);
-    max_steps: a cap on the calibrated steps; batch_size: the recipe's 32; overrides:
+    max_steps: a cap on the calibrated steps; batch_size: None, the expert's own (256 for
+    the MLP, the recipe's 32 for the DiT); overrides:
     WolfVLAConfig fields every variant shares (the preset's learning rate).
     families, horizons, episodes: the part of the preset's protocol each variant is
     examined on (None: the whole protocol); the same for every variant, and the part the
@@ -87,7 +89,7 @@ class AblationPreset:
     budget_minutes: float | None = 20.0
     steps: int = 2_000
     max_steps: int = 200_000
-    batch_size: int = 32
+    batch_size: int | None = None
     overrides: tuple[tuple[str, object], ...] = ()
     families: tuple[str, ...] | None = None
     horizons: tuple[str, ...] | None = None
@@ -126,15 +128,16 @@ PRESETS: dict[str, Preset] = {
                    baselines=TINY_BASELINES,
                    ablations=AblationPreset(variants=("full", "no_spatial", "no_language", "paraphrase", "no_vision"),
                                             budget_minutes=None, steps=4, families=("squat",), episodes=1,
-                                            overrides=(("hidden_dim", 32), ("num_heads", 2), ("expert_layers", 2)))),
+                                            overrides=(("mlp_width", 32), ("hidden_dim", 32), ("num_heads", 2),
+                                                       ("expert_layers", 2)))),
     # hours on a CPU: 20 plans per family, two perturbed rollouts each (420 episodes)
     "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=20, perturbed_per_plan=2, chunk_size=5,
                                           repo_id="wolfvla/small"), benchmark="small",
-                    vla=VLAPreset(steps=30_000, save_every=5_000, overrides=(("optimizer_lr", 3e-4),)),
+                    vla=VLAPreset(steps=25_000, save_every=5_000),
                     baselines=BaselinePreset(budget_minutes=120.0),
                     # 20 min of training per variant; each examined on 2 episodes per cell (84)
-                    ablations=AblationPreset(budget_minutes=20.0, episodes=2, overrides=(("optimizer_lr", 3e-4),))),
+                    ablations=AblationPreset(budget_minutes=20.0, episodes=2)),
     # paper scale, for a cluster (--backend ray): about 15,400 episodes
     "paper": Preset("paper", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=1100, perturbed_per_plan=1, chunk_size=10,

@@ -14,11 +14,13 @@ from lerobot.configs.types import FeatureType, PolicyFeature
 
 from wolfvla.policy.vla import flow
 from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
-from wolfvla.policy.vla.modeling_wolfvla import (LANGUAGE_MASK, LANGUAGE_STATES, VISION_FEATURES, WolfVLAPolicy,
-                                                 vision_cells)
+from wolfvla.policy.vla.modeling_wolfvla import (LANGUAGE_MASK, LANGUAGE_STATES, NUMERIC_TAGS, VISION_FEATURES,
+                                                 WolfVLAPolicy, vision_cells)
 from wolfvla.policy.vla.processor_wolfvla import make_wolfvla_pre_post_processors, training_statistics
 
-SMALL = dict(hidden_dim=32, num_heads=2, adapter_layers=1, expert_layers=2, feedforward_mult=2, image_size=64)
+SMALL = dict(hidden_dim=32, num_heads=2, adapter_layers=1, expert_layers=2, feedforward_mult=2, image_size=64,
+             mlp_width=64)
+EXPERTS = ["mlp", "dit"]
 
 
 def small_config(**overrides) -> WolfVLAConfig:
@@ -37,7 +39,8 @@ def synthetic_batch(config: WolfVLAConfig, b: int = 8, seed: int = 0) -> dict:
             "action": torch.randn(b, config.chunk_size, 25, generator=g),
             "action_is_pad": torch.zeros(b, config.chunk_size, dtype=torch.bool),
             VISION_FEATURES: torch.randn(b, len(config.frame_offsets), 1280, side, side, generator=g),
-            LANGUAGE_STATES: torch.randn(b, 5, 384, generator=g), LANGUAGE_MASK: torch.ones(b, 5, dtype=torch.bool)}
+            LANGUAGE_STATES: torch.randn(b, 5, 384, generator=g), LANGUAGE_MASK: torch.ones(b, 5, dtype=torch.bool),
+            NUMERIC_TAGS: torch.randn(b, 4, 2 * config.numeric_tag_frequencies + 2, generator=g)}
 
 
 def test_beta_time_schedule_weights_the_noisy_end():
@@ -60,13 +63,16 @@ def test_euler_integrates_a_constant_velocity_exactly():
     assert torch.allclose(a_tau[1], target[1]) and torch.allclose(velocity, target - start)
 
 
+@pytest.mark.parametrize("expert", EXPERTS)
 @pytest.mark.parametrize("head", ["flow", "regression"])
-def test_overfits_one_batch(head):
+def test_overfits_one_batch(head, expert):
     torch.manual_seed(0)
-    config = small_config(head=head, noise_start=False, num_inference_steps=8)
+    # the MLP carries the noisy chunk (16 x 25 = 400 values) through its width: it needs more than 400
+    config = small_config(head=head, noise_start=False, num_inference_steps=8, expert=expert, vl_path="narrow",
+                          vl_dropout=0.0, mlp_width=512)
     policy = WolfVLAPolicy(config)
     batch = synthetic_batch(config)
-    optimiser = torch.optim.Adam(policy.parameters(), lr=3e-3)
+    optimiser = torch.optim.Adam(policy.parameters(), lr=3e-3 if expert == "dit" else 1e-3)
     losses = []
     for _ in range(500 if head == "flow" else 200):
         loss, _ = policy(batch)
@@ -75,8 +81,11 @@ def test_overfits_one_batch(head):
         loss.backward()
         optimiser.step()
     # the flow loss is noisy (random tau and noise each step) and keeps a floor (near
-    # tau = 1 the noise cannot be read back from a_tau): compare the last 50 steps' mean
-    assert np.mean(losses[-50:]) < (0.2 if head == "flow" else 0.02) * losses[0]
+    # tau = 1 the noise cannot be read back from a_tau): compare the last 50 steps' mean.
+    # The MLP's floor is higher: near tau = 0 its target a - eps needs the 400 noise values
+    # carried through its layers, which the DiT's per-token path does more easily
+    floor = {"regression": 0.02, "flow": 0.2 if expert == "dit" else 0.6}[head]
+    assert np.mean(losses[-50:]) < floor * losses[0]
     policy.eval()
     chunk = policy.predict_action_chunk(batch)
     assert chunk.shape == (8, 16, 25)
@@ -93,7 +102,7 @@ def test_state_conditioning_reaches_every_block_only_when_asked():
     outputs = {}
     for mode in ("token", "token+adaln"):
         torch.manual_seed(0)
-        policy = WolfVLAPolicy(small_config(state_conditioning=mode))
+        policy = WolfVLAPolicy(small_config(state_conditioning=mode, expert="dit", numeric_tags=False))
         for block in policy.expert.blocks:
             block.cross = True
         for block in [*policy.expert.blocks, policy.expert.norm_out]:  # AdaLN starts at zero: open it
@@ -108,9 +117,10 @@ def test_state_conditioning_reaches_every_block_only_when_asked():
     assert outputs["token"] < 1e-6 < 1e-3 < outputs["token+adaln"]
 
 
-def test_padded_chunk_steps_do_not_count():
+@pytest.mark.parametrize("expert", EXPERTS)
+def test_padded_chunk_steps_do_not_count(expert):
     torch.manual_seed(0)
-    config = small_config(head="regression")
+    config = small_config(head="regression", expert=expert)
     policy = WolfVLAPolicy(config)
     batch = synthetic_batch(config, b=4)
     batch["action_is_pad"][:, 8:] = True
@@ -146,9 +156,19 @@ class CountingExpert(torch.nn.Module):
     def state_token(self, state):
         return self.inner.state_token(state)
 
+    def gate_values(self):
+        return self.inner.gate_values()
+
     def forward(self, *args):
         self.calls += 1
         return self.inner(*args)
+
+
+def count_expert_calls(policy) -> CountingExpert:
+    """Wrap the policy's action network (``head`` for the MLP, ``expert`` for the DiT)."""
+    name = "head" if policy.config.expert == "mlp" else "expert"
+    setattr(policy, name, CountingExpert(getattr(policy, name)))
+    return getattr(policy, name)
 
 
 def closed_loop_observation(config):
@@ -156,18 +176,19 @@ def closed_loop_observation(config):
             "task": ["Walk forward <DIST>1.2 m</DIST> to the red cube"]}
 
 
-def test_two_rates_refresh_vision_language_every_m_steps(monkeypatch):
-    config = small_config(vl_refresh_every=3, num_inference_steps=4)
+@pytest.mark.parametrize("expert", EXPERTS)
+def test_two_rates_refresh_vision_language_every_m_steps(monkeypatch, expert):
+    config = small_config(vl_refresh_every=3, num_inference_steps=4, expert=expert)
     policy = WolfVLAPolicy(config).eval()
     refreshes = []
     original = policy.vision_language
     monkeypatch.setattr(policy, "vision_language", lambda batch, history=None: refreshes.append(1) or
                         original(batch, history))
-    policy.expert = CountingExpert(policy.expert)
+    counter = count_expert_calls(policy)
     obs = closed_loop_observation(config)
     actions = [policy.select_action(obs) for _ in range(7)]
     assert len(refreshes) == 3  # steps 0, 3, 6
-    assert policy.expert.calls == 7 * 4  # the action expert every step, K Euler steps each
+    assert counter.calls == 7 * 4  # the action expert every step, K Euler steps each
     assert actions[0].shape == (1, 25)
     policy.reset()
     policy.select_action(obs)
@@ -177,11 +198,11 @@ def test_two_rates_refresh_vision_language_every_m_steps(monkeypatch):
 def test_longer_action_steps_query_once_per_chunk_part():
     config = small_config(n_action_steps=4, num_inference_steps=2)
     policy = WolfVLAPolicy(config).eval()
-    policy.expert = CountingExpert(policy.expert)
+    counter = count_expert_calls(policy)
     obs = closed_loop_observation(config)
     for _ in range(8):
         policy.select_action(obs)
-    assert policy.expert.calls == 2 * 2
+    assert counter.calls == 2 * 2
 
 
 def test_temporal_ensemble_averages_overlapping_chunks():
@@ -194,12 +215,16 @@ def test_temporal_ensemble_averages_overlapping_chunks():
     assert torch.allclose(out, torch.full((1, 25), 1.0))
 
 
-def test_checkpoint_round_trip_gives_identical_actions(tmp_path):
+@pytest.mark.parametrize("expert", EXPERTS)
+def test_checkpoint_round_trip_gives_identical_actions(tmp_path, expert):
     from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
 
     torch.manual_seed(0)
-    config = small_config(image_size=224)
+    config = small_config(image_size=224, expert=expert)
     policy = WolfVLAPolicy(config)
+    if expert == "mlp":  # open the gated VL path, so that its weights must round-trip too
+        with torch.no_grad():
+            policy.head.gates.fill_(0.5)
     rng = np.random.default_rng(1)
     stats = training_statistics(rng.normal(size=(100, 63)), rng.normal(size=(100, 25)) * 0.05)
     pre, post = make_wolfvla_pre_post_processors(config, stats)

@@ -163,3 +163,6 @@ def test_numeric_tag_features_flag_absent_values():
     assert (features[1] == 0).all()
     assert features[2, :, 0].tolist() == [1.0, 0.0, 0.0, 1.0]
     assert (features[0, 1:] == 0).all()
+    # the plain value follows the Fourier block's field: WALK's distance over its scale
+    distance = numeric_tag_values(WALK)[0]
+    assert features[0, 0, 1].item() == pytest.approx(distance / NUMERIC_SCALES[0], abs=1e-6) and distance > 0

@@ -15,6 +15,27 @@ def _count(module) -> str:
     return f"{n / 1e6:.2f}M" if n >= 1e5 else f"{n / 1e3:.0f}k"
 
 
+def _dit_boxes(policy, trained: str) -> dict:
+    c = policy.config
+    return {"adapter": (2.7, 1.5, f"VL adapter: projections\n+ {c.adapter_layers} self-attn layer(s)\n"
+                                  f"{_count(policy.vl)}", trained),
+            "proprio": (2.7, 0.0, f"proprio MLP -> 1 token\n{_count(policy.expert.state)}", trained),
+            "dit": (4.05, 0.8, f"D_act: DiT x {c.expert_layers}\nAdaLN(tau), cross/self attn\n"
+                               f"{_count(policy.expert)}", trained)}
+
+
+def _mlp_boxes(policy, trained: str) -> dict:
+    c = policy.config
+    summary = "no VL path" if policy.summary is None else (
+        f"VL summary ({c.vl_path})\n{policy.summary.dim} values\n{_count(policy.summary)}")
+    state = "clone features" if c.state_encoding == "clone" else f"state ({c.robot_state_feature.shape[0]})"
+    numbers = "\n+ tag numbers" if c.numeric_tags else ""
+    return {"adapter": (2.7, 1.5, summary, trained if policy.summary is not None else "white"),
+            "proprio": (2.7, 0.0, f"conditioning:\n{state}{numbers}", "white"),
+            "dit": (4.05, 0.8, f"D_act: flow MLP\n{c.mlp_layers} x {c.mlp_width}, FiLM\n"
+                               f"{'gated VL, ' if c.vl_path == 'gated' else ''}{_count(policy.head)}", trained)}
+
+
 def architecture_figure(policy, path: Path | str | None = None):
     """Blocks from the inputs to the action chunk; frozen parts grey, trained ones blue."""
     c = policy.config
@@ -26,11 +47,7 @@ def architecture_figure(policy, path: Path | str | None = None):
         "state": (0.0, 0.0, f"state q, v ({c.robot_state_feature.shape[0]})", "white"),
         "evis": (1.35, 2.0, "E_vis EfficientNet-Lite0\n(frozen) 7x7x1280", frozen),
         "elang": (1.35, 1.0, "E_lang all-MiniLM-L6-v2\n(frozen) tokens x 384", frozen),
-        "adapter": (2.7, 1.5, f"VL adapter: projections\n+ {c.adapter_layers} self-attn layer(s)\n"
-                              f"{_count(policy.vl)}", trained),
-        "proprio": (2.7, 0.0, f"proprio MLP -> 1 token\n{_count(policy.expert.state)}", trained),
-        "dit": (4.05, 0.8, f"D_act: DiT x {c.expert_layers}\nAdaLN(tau), cross/self attn\n"
-                           f"{_count(policy.expert)}", trained),
+        **(_dit_boxes(policy, trained) if c.expert == "dit" else _mlp_boxes(policy, trained)),
         "out": (5.4, 0.8, f"{c.chunk_size} x {c.action_feature.shape[0]} chunk\n"
                           f"{c.num_inference_steps} Euler steps ({c.head})\nexecute {c.n_action_steps}", "white"),
     }

@@ -16,6 +16,7 @@ from __future__ import annotations
 import hashlib
 import json
 import multiprocessing
+import os
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
@@ -190,7 +191,9 @@ def _build_language(texts: list[str], path: Path) -> None:
     length = max(s.shape[1] for s in states)
     states = np.concatenate([np.pad(s, [(0, 0), (0, length - s.shape[1]), (0, 0)]) for s in states])
     masks = np.concatenate([np.pad(m, [(0, 0), (0, length - m.shape[1])]) for m in masks]).astype(bool)
-    partial = path.with_name(path.name + ".partial.npz")
+    # each process its own temporary name: two runs encoding the same texts at once must
+    # not rename each other's file away
+    partial = path.with_name(f"{path.name}.{os.getpid()}.partial.npz")
     path.parent.mkdir(parents=True, exist_ok=True)
     np.savez(partial, states=states.astype(np.float16), mask=masks, texts=np.array(texts))
     partial.rename(path)

@@ -2,10 +2,19 @@
 
 The paper fine-tunes GR00T N1.5-3B (frozen vision-language backbone, trained action
 expert). Offline on a CPU the package builds the same shape from encoders that ship in
-PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2), a small vision-language adapter and a
-DiT flow-matching action expert. Defaults follow the paper and GR00T N1.5 where they
-are stated (H = 16, K = 4 Euler steps, Beta(1.5, 1) flow time, the optimiser recipe);
-widths are sized for 2 CPU cores (FACTS.md).
+PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2) and one of two action experts:
+
+- ``expert="mlp"`` (the CPU default): a flow-matching MLP over the whole chunk,
+  conditioned on a small vector (the state, the tags' numbers, a narrow
+  vision-language summary) through FiLM in every layer. It trains at thousands of
+  samples per second on one core (``benchmarks/vla_speed.py``), which is what the
+  feedback law needs (``benchmarks/results/vla_probe.md``);
+- ``expert="dit"``: GR00T's layout (a VL adapter, a DiT cross-attending to the VL
+  tokens), the one a GPU would train; on 2 cores it sees ~150 samples/s.
+
+Defaults follow the paper and GR00T N1.5 where they are stated (H = 16, K = 4 Euler
+steps, Beta(1.5, 1) flow time); the optimiser recipe is the paper's for the DiT and a
+from-scratch one for the MLP (``optimizer_lr=None`` picks it).
 """
 
 from __future__ import annotations
@@ -17,7 +26,10 @@ from lerobot.configs.types import FeatureType
 from lerobot.optim import AdamWConfig
 from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 
+EXPERTS = ("mlp", "dit")
 HEADS = ("flow", "regression")
+STATE_ENCODINGS = ("raw", "clone")
+VL_PATHS = ("none", "wide", "narrow", "gated")
 STATE_CONDITIONING = ("token", "token+adaln")
 TIME_SCHEDULES = ("beta", "uniform")
 
@@ -26,7 +38,8 @@ TIME_SCHEDULES = ("beta", "uniform")
 @dataclass
 class WolfVLAConfig(PreTrainedConfig):
     """chunk_size: actions predicted per query (H); n_action_steps: how many are executed
-    before re-querying (1: closed loop every 30 ms step; FACTS.md: open-loop chunks fall).
+    before re-querying (1: closed loop every 30 ms step; a chunk run open loop falls, the
+    actions being deltas from the measured joints: ``wolfvla ablate --variants chunk8``).
     vl_refresh_every: control steps between vision-language refreshes (m; GR00T's two rates).
     vision_history: earlier refresh frames fed beside the current one, spaced
     ``vision_history_gap`` refreshes apart (spatio-temporal tokens).
@@ -39,6 +52,28 @@ class WolfVLAConfig(PreTrainedConfig):
     modulates every block, as DiT conditions on its class label: each action token then
     reads the state in every block, not only through attention; not in the paper).
     temporal_ensemble_coeff: ACT-style exponential weights over overlapping chunks (None: off).
+    expert: ``mlp`` (the fast head) or ``dit`` (GR00T's layout); the settings below
+    marked (mlp) apply to the first only.
+    numeric_tags: feed the tags' parsed numbers: their plain values (scaled to [-1, 1])
+    and presence flags beside their Fourier features (a value between training distances
+    needs the plain value to interpolate; the probe's 20/20 row). The DiT reads them as
+    four tokens, the MLP as part of its conditioning vector.
+    state_encoding (mlp): ``raw`` (the normalised state as observed) or ``clone`` (the
+    clone's hand-made features: base-frame height, roll, pitch, joints, velocities and the
+    goal offset parsed from the tags; the probe's control rung; full state only).
+    vl_path (mlp): how vision and language reach the head. ``none``; ``wide`` (masked-mean
+    MiniLM, 384, and mean-pooled EfficientNet cells through 1280 -> 128, concatenated to the
+    conditioning: what names the episode); ``narrow`` (the language tokens attention-pooled
+    and each frame's pooled cells projected, each to ``vl_width`` values with dropout
+    ``vl_dropout``, concatenated); ``gated`` (the narrow summary entering every layer only
+    through a tanh gate that starts at zero, is penalised by ``vl_gate_penalty`` and stays
+    shut for the first ``vl_warmup_fraction`` of training, so that the state-and-numbers
+    path learns the feedback law first and VL can only add to it).
+    instruction_resampling (mlp training): each sample reads a random phrasing of its own
+    plan's task (templates and training paraphrases filled with the plan's numbers), so
+    the words stop naming the episode.
+    vision_augmentation (mlp training): perturbed views (crop, shift, colour jitter) cached
+    per refresh frame; each sample reads its clean frame or one of them (0: clean only).
     """
 
     n_obs_steps: int = 1
@@ -52,18 +87,33 @@ class WolfVLAConfig(PreTrainedConfig):
         "ACTION": NormalizationMode.MEAN_STD,
     })
 
+    expert: str = "mlp"
+
+    # the fast head (expert=mlp): conditioning vector, FiLM MLP over the whole chunk
+    mlp_width: int = 512
+    mlp_layers: int = 3
+    state_encoding: str = "raw"
+    vl_path: str = "gated"
+    vl_width: int = 8
+    vl_dropout: float = 0.3
+    vl_gate_penalty: float = 1e-3
+    vl_warmup_fraction: float = 0.5
+    instruction_resampling: bool = True
+    instruction_phrasings: int = 24
+    vision_augmentation: int = 0
+
     # encoders (frozen) and the vision-language module
     image_size: int = 224
     vl_refresh_every: int = 3
     vision_history: int = 1
     vision_history_gap: int = 3
     max_instruction_tokens: int = 64
-    numeric_tags: bool = False
+    numeric_tags: bool = True
     numeric_tag_frequencies: int = 8
     hidden_dim: int = 128
     num_heads: int = 4
     adapter_layers: int = 1
-    # action expert (DiT): cross-attention to the VL tokens in even blocks, self-attention in odd
+    # action expert (expert=dit): cross-attention to the VL tokens in even blocks, self-attention in odd
     expert_layers: int = 6
     feedforward_mult: int = 2
     dropout: float = 0.0
@@ -78,8 +128,9 @@ class WolfVLAConfig(PreTrainedConfig):
     time_max: float = 0.999
     noise_start: bool = True
 
-    # the paper's recipe: AdamW (0.95, 0.999), 1e-8, wd 1e-5; 500 warm-up, cosine 1e-4 -> 1e-5; clip 10
-    optimizer_lr: float = 1e-4
+    # the paper's recipe: AdamW (0.95, 0.999), 1e-8, wd 1e-5; 500 warm-up, cosine 1e-4 -> 1e-5; clip 10.
+    # optimizer_lr None: 1e-4 for the DiT (the paper's), 1e-3 for the MLP trained from scratch
+    optimizer_lr: float | None = None
     optimizer_betas: tuple[float, float] = (0.95, 0.999)
     optimizer_eps: float = 1e-8
     optimizer_weight_decay: float = 1e-5
@@ -90,6 +141,16 @@ class WolfVLAConfig(PreTrainedConfig):
 
     def __post_init__(self):
         super().__post_init__()
+        for name, value, allowed in (("expert", self.expert, EXPERTS), ("state_encoding", self.state_encoding,
+                                      STATE_ENCODINGS), ("vl_path", self.vl_path, VL_PATHS)):
+            if value not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+        if self.optimizer_lr is None:
+            self.optimizer_lr = 1e-3 if self.expert == "mlp" else 1e-4
+        if self.vl_width < 1 or not 0.0 <= self.vl_dropout < 1.0 or not 0.0 <= self.vl_warmup_fraction < 1.0:
+            raise ValueError("need vl_width >= 1, 0 <= vl_dropout < 1 and 0 <= vl_warmup_fraction < 1")
+        if self.mlp_width < 1 or self.mlp_layers < 1 or self.instruction_phrasings < 1 or self.vision_augmentation < 0:
+            raise ValueError("need mlp_width, mlp_layers and instruction_phrasings >= 1, vision_augmentation >= 0")
         if self.head not in HEADS:
             raise ValueError(f"head must be one of {HEADS}, got {self.head!r}")
         if self.state_conditioning not in STATE_CONDITIONING:
@@ -104,7 +165,7 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError("need num_inference_steps >= 1, vl_refresh_every >= 1, vision_history >= 0")
         if self.hidden_dim % self.num_heads:
             raise ValueError(f"hidden_dim {self.hidden_dim} is not divisible by num_heads {self.num_heads}")
-        if self.expert_layers < 2 or self.expert_layers % 2:
+        if self.expert == "dit" and (self.expert_layers < 2 or self.expert_layers % 2):
             raise ValueError("expert_layers must be even (cross- and self-attention blocks alternate)")
 
     @property
@@ -127,6 +188,8 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError("WOLF-VLA needs observation.state among the input features")
         if self.action_feature is None:
             raise ValueError("WOLF-VLA needs an action output feature")
+        if self.expert == "mlp" and self.state_encoding == "clone" and self.robot_state_feature.shape[0] != 63:
+            raise ValueError("state_encoding=clone reads the full state (63: q, v with the free-flyer pose)")
         if len(self.image_features) > 1:
             raise ValueError(f"WOLF-VLA reads one camera (the ego view), got {list(self.image_features)}")
 

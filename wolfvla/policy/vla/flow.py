@@ -3,7 +3,8 @@
 a_tau = tau a + (1 - tau) eps; the network predicts the velocity v = a - eps; sampling
 integrates da/dtau = v from tau = 0 with K Euler steps. GR00T and pi0 do not draw tau
 uniformly: tau = 0.999 (1 - u), u ~ Beta(1.5, 1), weights the noisy end, and it is the
-schedule that walked in the prototype where U(0, 1) stumbled (FACTS.md).
+schedule that walked in the walk-forward prototype where U(0, 1) stumbled (47/50 against
+35/50 held-out walks at 25k steps; ``wolfvla ablate --variants time_uniform`` re-measures it).
 """
 
 from __future__ import annotations

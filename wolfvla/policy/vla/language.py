@@ -179,15 +179,19 @@ def fourier_features(values, n_frequencies: int = 8, scales=NUMERIC_SCALES) -> n
 
 
 def numeric_feature_dim(n_frequencies: int = 8) -> int:
-    return 2 * n_frequencies + 1
+    """Width of one field's token: presence, plain scaled value, 2 n_frequencies Fourier."""
+    return 2 * n_frequencies + 2
 
 
 def numeric_tag_features(texts: list[str], n_frequencies: int = 8) -> torch.Tensor:
-    """[B, 4, 1 + 2 n_frequencies] float: one token per NUMERIC_FIELDS entry, the presence
-    flag first and the Fourier features zeroed where absent (else a missing value would read
-    as a present 0)."""
+    """[B, 4, 2 + 2 n_frequencies] float: one token per NUMERIC_FIELDS entry, the presence
+    flag first, then the value over its scale (in [-1, 1]: a plain number interpolates
+    between training distances, where Fourier features alone stopped the probe's robot
+    in the wrong place), then its Fourier features; all zeroed where absent (else a
+    missing value would read as a present 0)."""
     parsed = [parse_numeric_tags(t) for t in texts]
     values = np.stack([v for v, _ in parsed])
     present = np.stack([p for _, p in parsed])[..., None].astype(float)
-    features = np.concatenate([present, fourier_features(values, n_frequencies) * present], axis=-1)
+    plain = (values / np.asarray(NUMERIC_SCALES))[..., None]
+    features = np.concatenate([present, plain * present, fourier_features(values, n_frequencies) * present], axis=-1)
     return torch.as_tensor(features, dtype=torch.float32)

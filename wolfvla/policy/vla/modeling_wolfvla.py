@@ -1,5 +1,6 @@
-"""WOLF-VLA as a LeRobot policy: frozen E_vis and E_lang, a trained VL adapter, a proprio
-token and the DiT flow-matching action expert D_act.
+"""WOLF-VLA as a LeRobot policy: frozen E_vis and E_lang, and a trained action expert,
+either the fast flow-matching MLP (``expert="mlp"``, the CPU default, ``fast_head.py``)
+or GR00T's layout, a VL adapter and a DiT (``expert="dit"``, ``networks.py``).
 
 The frozen encoders are held outside the module tree: they are not saved in
 ``model.safetensors`` (they come from their wheels, fingerprinted) and the optimiser
@@ -7,9 +8,9 @@ never sees them. Training reads their outputs from the feature cache
 (``vision_features``, ``language_states``, ``language_mask`` in the batch); a raw
 LeRobot batch (images, ``task`` strings), as lerobot-train gives it, is encoded on the fly.
 
-Closed loop at 33 Hz runs at two rates as GR00T does: the vision-language tokens are
-refreshed every ``vl_refresh_every`` steps, the state token and the action expert run
-every step, and the first action of each chunk is applied (``n_action_steps = 1``).
+Closed loop at 33 Hz runs at two rates as GR00T does: the vision-language part is
+refreshed every ``vl_refresh_every`` steps, the state and the action expert run every
+step, and the first action of each chunk is applied (``n_action_steps = 1``).
 """
 
 from __future__ import annotations
@@ -25,12 +26,13 @@ from lerobot.utils.constants import ACTION, OBS_STATE
 
 from wolfvla.policy.vla import flow
 from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
+from wolfvla.policy.vla.fast_head import FlowMLP, VisionLanguageSummary
 from wolfvla.policy.vla.networks import ActionExpert, VisionLanguageTokens
 
 VISION_CHANNELS, LANGUAGE_DIM = 1280, 384
 # batch keys the feature cache provides in place of raw images and task strings
-VISION_FEATURES, LANGUAGE_STATES, LANGUAGE_MASK, NUMERIC_TAGS = (
-    "vision_features", "language_states", "language_mask", "numeric_tags")
+VISION_FEATURES, LANGUAGE_STATES, LANGUAGE_MASK, NUMERIC_TAGS, CLONE_FEATURES = (
+    "vision_features", "language_states", "language_mask", "numeric_tags", "clone_features")
 
 
 def vision_cells(image_size: int) -> int:
@@ -63,10 +65,22 @@ class FrozenEncoders:
 
 
 def numeric_tag_tokens(texts: list[str], frequencies: int) -> Tensor:
-    """[B, 4, 1 + 2 frequencies]: presence and Fourier features of each tag number."""
+    """[B, 4, 2 + 2 frequencies]: presence, plain value and Fourier features of each tag number."""
     from wolfvla.policy.vla.language import numeric_tag_features
 
     return numeric_tag_features(texts, frequencies)
+
+
+def clone_features(raw_states: np.ndarray, texts: list[str]) -> np.ndarray:
+    """The clone's hand-made inputs (base-frame state, goal parsed from the tags), one row
+    per state and its instruction (``state_encoding="clone"``)."""
+    from wolfvla.policy.clone.processor_clone import Goal, features
+
+    return np.concatenate([features(s, Goal.from_instruction(t)) for s, t in zip(raw_states, texts)])
+
+
+def clone_feature_dim() -> int:
+    return clone_features(np.eye(1, 63, 6), ["Walk forward."]).shape[1]
 
 
 class WolfVLAPolicy(PreTrainedPolicy):
@@ -79,17 +93,63 @@ class WolfVLAPolicy(PreTrainedPolicy):
         self.config = config
         state_dim = config.robot_state_feature.shape[0]
         action_dim = config.action_feature.shape[0]
-        numeric_dim = 2 * config.numeric_tag_frequencies + 1 if config.numeric_tags else None
-        self.vl = VisionLanguageTokens(
-            config.hidden_dim, VISION_CHANNELS, vision_cells(config.image_size), len(config.frame_offsets),
-            LANGUAGE_DIM, numeric_dim, config.num_heads, config.adapter_layers, config.feedforward_mult,
-            config.dropout)
-        self.expert = ActionExpert(config.hidden_dim, action_dim, state_dim, config.chunk_size, config.num_heads,
-                                   config.expert_layers, config.feedforward_mult, config.dropout,
-                                   state_in_adaln=config.state_conditioning == "token+adaln")
+        numeric_dim = 2 * config.numeric_tag_frequencies + 2 if config.numeric_tags else None
+        if config.expert == "dit":
+            self.vl = VisionLanguageTokens(
+                config.hidden_dim, VISION_CHANNELS, vision_cells(config.image_size), len(config.frame_offsets),
+                LANGUAGE_DIM, numeric_dim, config.num_heads, config.adapter_layers, config.feedforward_mult,
+                config.dropout)
+            self.expert = ActionExpert(config.hidden_dim, action_dim, state_dim, config.chunk_size,
+                                       config.num_heads, config.expert_layers, config.feedforward_mult,
+                                       config.dropout, state_in_adaln=config.state_conditioning == "token+adaln")
+        else:
+            self._build_fast_head(state_dim, action_dim, numeric_dim)
+        self.vl_open = True  # the gated VL summary; training shuts it while the state path learns first
         self.encoders = FrozenEncoders(config.device or "cpu")
         self._language_cache: dict[str, tuple[Tensor, Tensor]] = {}
+        self._numeric_cache: dict[str, Tensor] = {}
         self.reset()
+
+    def _build_fast_head(self, state_dim: int, action_dim: int, numeric_dim: int | None) -> None:
+        config = self.config
+        if config.state_encoding == "clone":
+            # the clone's features are computed from the raw state: the normaliser's statistics
+            # and the features' own travel in model.safetensors (set by training)
+            condition = clone_feature_dim()
+            for name, size in (("state_mean", state_dim), ("state_std", state_dim), ("clone_mean", condition),
+                               ("clone_std", condition)):
+                self.register_buffer(name, torch.zeros(size) if name.endswith("mean") else torch.ones(size))
+        else:
+            condition = state_dim
+        if numeric_dim:
+            # standardised like the state (training sets them): scaled to [-1, 1] alone, a
+            # distance varies by ~0.1 over the training plans and the head reads the
+            # Fourier features instead, which do not interpolate (the probe: 2/20)
+            self.register_buffer("numeric_mean", torch.zeros(4 * numeric_dim))
+            self.register_buffer("numeric_std", torch.ones(4 * numeric_dim))
+            condition += 4 * numeric_dim
+        self.summary = None
+        if config.vl_path != "none":
+            self.summary = VisionLanguageSummary(config.vl_path if config.vl_path == "wide" else "narrow",
+                                                 VISION_CHANNELS if config.uses_images else None,
+                                                 len(config.frame_offsets), LANGUAGE_DIM, config.vl_width,
+                                                 config.vl_dropout)
+        self.head = FlowMLP(action_dim, config.chunk_size, condition, self.summary.dim if self.summary else 0,
+                            config.mlp_width, config.mlp_layers, gated=config.vl_path == "gated")
+
+    def set_numeric_statistics(self, mean: np.ndarray, std: np.ndarray) -> None:
+        """Training's statistics of the flattened tag-number features (saved with the weights)."""
+        with torch.no_grad():
+            self.numeric_mean.copy_(torch.as_tensor(mean))
+            self.numeric_std.copy_(torch.as_tensor(std))
+
+    def set_clone_statistics(self, state_stats: dict, feature_mean: np.ndarray, feature_std: np.ndarray) -> None:
+        """Training's normaliser statistics for ``state_encoding="clone"`` (saved with the weights)."""
+        with torch.no_grad():
+            self.state_mean.copy_(state_stats["mean"])
+            self.state_std.copy_(state_stats["std"])
+            self.clone_mean.copy_(torch.as_tensor(feature_mean))
+            self.clone_std.copy_(torch.as_tensor(feature_std))
 
     # -- LeRobot's interface -----------------------------------------------------------
     def get_optim_params(self):
@@ -104,9 +164,10 @@ class WolfVLAPolicy(PreTrainedPolicy):
         self._ensemble: deque = deque(maxlen=self.config.chunk_size)
 
     def forward(self, batch: dict) -> tuple[Tensor, dict]:
-        """Flow-matching (or regression) loss of a batch, padded chunk steps masked out."""
-        context, mask = self.vision_language(batch)
-        state_token = self.expert.state_token(self._state(batch))
+        """Flow-matching (or regression) loss of a batch, padded chunk steps masked out
+        (plus the gate penalty of a gated VL summary)."""
+        context = self.vision_language(batch)
+        condition = self._condition(batch)
         actions = batch[ACTION]
         if self.config.head == "flow":
             tau = flow.sample_time(actions.shape[0], self.config.time_schedule, self.config.time_beta_alpha,
@@ -115,16 +176,20 @@ class WolfVLAPolicy(PreTrainedPolicy):
         else:
             tau = torch.zeros(actions.shape[0], device=actions.device)
             noisy, target = torch.zeros_like(actions), actions
-        error = ((self.expert(noisy, tau, state_token, context, mask) - target) ** 2).mean(-1)
+        error = ((self._velocity(noisy, tau, condition, context) - target) ** 2).mean(-1)
         valid = ~batch["action_is_pad"] if "action_is_pad" in batch else torch.ones_like(error, dtype=torch.bool)
         loss = (error * valid).sum() / valid.sum().clamp(min=1)
-        return loss, {"loss": loss.item()}
+        info = {"loss": loss.item()}
+        gates = self.head.gate_values() if self.config.expert == "mlp" else None
+        if gates is not None and self.vl_open:
+            loss = loss + self.config.vl_gate_penalty * (gates ** 2).sum()
+            info["gate"] = gates.abs().max().item()
+        return loss, info
 
     @torch.no_grad()
     def predict_action_chunk(self, batch: dict, **kwargs) -> Tensor:
-        """A normalised chunk [B, H, A] for the batch's observation (fresh VL tokens)."""
-        context, mask = self.vision_language(batch)
-        return self._sample(self.expert.state_token(self._state(batch)), context, mask)
+        """A normalised chunk [B, H, A] for the batch's observation (fresh VL context)."""
+        return self._sample(self._condition(batch), self.vision_language(batch))
 
     @torch.no_grad()
     def select_action(self, batch: dict, **kwargs) -> Tensor:
@@ -136,7 +201,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
             self._context = self.vision_language(batch, history=self._frames)
             self._refreshed_at = self._step
         self._step += 1
-        chunk = self._sample(self.expert.state_token(self._state(batch)), *self._context)
+        chunk = self._sample(self._condition(batch), self._context)
         if self.config.temporal_ensemble_coeff is not None:
             return self._ensembled(chunk)
         self._queue = deque(chunk[:, i] for i in range(self.config.n_action_steps))
@@ -147,15 +212,47 @@ class WolfVLAPolicy(PreTrainedPolicy):
         state = batch[OBS_STATE]
         return state[:, -1] if state.dim() == 3 else state
 
-    def _sample(self, state_token: Tensor, context: Tensor, mask: Tensor) -> Tensor:
-        b = state_token.shape[0]
+    def _condition(self, batch: dict) -> Tensor:
+        """What the expert reads every step: the DiT's state token, or the MLP's
+        conditioning vector (state or clone features, and the tags' numbers)."""
+        state = self._state(batch)
+        if self.config.expert == "dit":
+            return self.expert.state_token(state)
+        if self.config.state_encoding == "clone":
+            features = batch.get(CLONE_FEATURES)
+            if features is None:
+                raw = (state * self.state_std + self.state_mean).cpu().numpy()
+                features = torch.from_numpy(clone_features(raw, list(batch["task"]))).to(state.device)
+            state = (features - self.clone_mean) / self.clone_std
+        if not self.config.numeric_tags:
+            return state
+        numeric = (self._numeric(batch).flatten(1).to(state.dtype) - self.numeric_mean) / self.numeric_std
+        return torch.cat([state, numeric], dim=-1)
+
+    def _numeric(self, batch: dict) -> Tensor:
+        numeric = batch.get(NUMERIC_TAGS)
+        if numeric is not None:
+            return numeric
+        texts = list(batch["task"])
+        for text in dict.fromkeys(texts):
+            if text not in self._numeric_cache:
+                self._numeric_cache[text] = numeric_tag_tokens([text], self.config.numeric_tag_frequencies)[0]
+        return torch.stack([self._numeric_cache[t] for t in texts]).to(self._state(batch).device)
+
+    def _velocity(self, noisy: Tensor, tau: Tensor, condition: Tensor, context: tuple) -> Tensor:
+        if self.config.expert == "dit":
+            return self.expert(noisy, tau, condition, *context)
+        return self.head(noisy, tau, condition, context[0], self.vl_open)
+
+    def _sample(self, condition: Tensor, context: tuple) -> Tensor:
+        b = condition.shape[0]
         shape = (b, self.config.chunk_size, self.config.action_feature.shape[0])
         if self.config.head == "regression":
-            zeros = torch.zeros(shape, device=state_token.device)
-            return self.expert(zeros, torch.zeros(b, device=zeros.device), state_token, context, mask)
-        start = torch.randn(shape, device=state_token.device) if self.config.noise_start else \
-            torch.zeros(shape, device=state_token.device)
-        return flow.euler_sample(lambda a, tau: self.expert(a, tau, state_token, context, mask), start,
+            zeros = torch.zeros(shape, device=condition.device)
+            return self._velocity(zeros, torch.zeros(b, device=zeros.device), condition, context)
+        start = torch.randn(shape, device=condition.device) if self.config.noise_start else \
+            torch.zeros(shape, device=condition.device)
+        return flow.euler_sample(lambda a, tau: self._velocity(a, tau, condition, context), start,
                                  self.config.num_inference_steps)
 
     def _ensembled(self, chunk: Tensor) -> Tensor:
@@ -167,9 +264,12 @@ class WolfVLAPolicy(PreTrainedPolicy):
         weights = torch.exp(-self.config.temporal_ensemble_coeff * torch.arange(n, dtype=chunk.dtype))
         return (actions * weights.view(-1, 1, 1)).sum(0) / weights.sum()
 
-    def vision_language(self, batch: dict, history: deque | None = None) -> tuple[Tensor, Tensor]:
-        """The VL tokens: from cached features when the batch has them, else from the encoders.
-        ``history`` (closed loop) keeps this episode's refresh features for the earlier frames."""
+    def vision_language(self, batch: dict, history: deque | None = None) -> tuple:
+        """The per-refresh context: the DiT's (VL tokens, mask), or the MLP's (summary,)
+        (None without a VL path). From cached features when the batch has them, else from
+        the encoders; ``history`` (closed loop) keeps this episode's refresh features."""
+        if self.config.expert == "mlp" and self.summary is None:
+            return (None,)
         vision = batch.get(VISION_FEATURES)
         if vision is None and self.config.uses_images:
             vision = self._encode_frames(batch[self.config.image_key], history)
@@ -177,9 +277,12 @@ class WolfVLAPolicy(PreTrainedPolicy):
             language, language_mask = batch[LANGUAGE_STATES], batch[LANGUAGE_MASK]
         else:
             language, language_mask = self._encode_language(list(batch["task"]))
-        numeric = batch.get(NUMERIC_TAGS)
-        if self.config.numeric_tags and numeric is None:
-            numeric = numeric_tag_tokens(list(batch["task"]), self.config.numeric_tag_frequencies).to(language.device)
+        if self.config.expert == "mlp":
+            if vision is not None and vision.dim() == 5:  # [B, F, C, h, w] maps -> pooled cells
+                vision = vision.float().mean(dim=(-2, -1))
+            return (self.summary(vision.float() if vision is not None else None, language.float(),
+                                 language_mask.bool()),)
+        numeric = self._numeric(batch) if self.config.numeric_tags else None
         return self.vl(vision.float() if vision is not None else None, language.float(), language_mask.bool(),
                        numeric)
 

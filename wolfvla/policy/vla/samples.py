@@ -4,7 +4,12 @@ A sample is one frame t of an episode: its state, the action chunk a[t : t + H] 
 past the episode's end padded and masked, as LeRobot's ``action_is_pad``), the cached
 vision features of the refresh a closed-loop run would have used at t (the latest
 multiple of m, and the history frames before it, clamped to the episode's first frame),
-and the instruction's token states. Everything but the vision rows sits in memory.
+and the instruction's token states. Everything but the DiT's vision rows sits in memory
+(the fast head reads each refresh frame's cells mean-pooled, 1280 values, held in RAM).
+
+With ``instruction_resampling`` each sample reads a random phrasing of its own plan's
+task (``plan_phrasings``), drawn with torch's generator so that a resumed run draws as
+an uninterrupted one would.
 """
 
 from __future__ import annotations
@@ -19,7 +24,8 @@ from wolfvla.dataset import schema
 from wolfvla.dataset.writer import read_episodes_table
 from wolfvla.policy.vla.cache import FeatureCache, refresh_row
 from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
-from wolfvla.policy.vla.modeling_wolfvla import LANGUAGE_MASK, LANGUAGE_STATES, NUMERIC_TAGS, VISION_FEATURES
+from wolfvla.policy.vla.modeling_wolfvla import (CLONE_FEATURES, LANGUAGE_MASK, LANGUAGE_STATES, NUMERIC_TAGS,
+                                                 VISION_FEATURES)
 
 NORMALISER_EPS = 1e-8  # LeRobot's NormalizerProcessorStep adds it to the std
 
@@ -49,11 +55,48 @@ def select_episodes(table: pd.DataFrame, nominal_only: bool = False, plans_per_f
     return table
 
 
+def plan_phrasings(table: pd.DataFrame, count: int, transform=None) -> dict[int, list[str]]:
+    """episode_index -> the distinct phrasings of its plan's task: the episode's own
+    instruction first, then ``instruct`` (training templates, training paraphrases) with
+    seeds 0..count-1, all filled with the plan's own numbers; ``transform`` maps each text
+    as the run trains on it (tags stripped, emptied)."""
+    import json
+
+    from wolfvla.instructions import instruct
+    from wolfvla.scene.spec import SceneSpec
+    from wolfvla.scene.tasks import Task
+
+    transform = transform or (lambda text: text)
+    by_plan: dict[str, list[str]] = {}
+    out = {}
+    for row in table.itertuples():
+        if row.plan_id not in by_plan:
+            task = Task(SceneSpec.from_dict(json.loads(row.scene)), json.loads(row.params))
+            by_plan[row.plan_id] = [instruct(task, seed)["instruction"] for seed in range(count)]
+        texts = [transform(t) for t in [row.instruction, *by_plan[row.plan_id]]]
+        out[int(row.episode_index)] = list(dict.fromkeys(texts))
+    return out
+
+
+def pooled_vision(cache: FeatureCache, block: int = 256) -> torch.Tensor:
+    """[rows, 1280] float32: every cached refresh frame's cells averaged (the fast head's input)."""
+    rows = cache.vision.shape[0]
+    out = torch.empty(rows, cache.vision.shape[1])
+    for start in range(0, rows, block):
+        out[start:start + block] = torch.from_numpy(np.array(cache.vision[start:start + block], dtype=np.float32)) \
+            .mean(dim=(-2, -1))
+    return out
+
+
 class CachedSamples:
     def __init__(self, dataset: Path | str, cache: FeatureCache, config: WolfVLAConfig, stats: dict | None = None,
-                 episodes: pd.DataFrame | None = None, state_mode: str = "full"):
+                 episodes: pd.DataFrame | None = None, state_mode: str = "full",
+                 phrasings: dict[int, list[str]] | None = None, augmented: np.ndarray | None = None):
         """``stats``: the normaliser's; without them, call ``normalise`` before ``batch``
-        (training computes them from ``raw_state`` and ``raw_action``)."""
+        (training computes them from ``raw_state`` and ``raw_action``). ``phrasings``
+        (``plan_phrasings``): the texts each episode's samples draw from; None: its own.
+        ``augmented`` ([rows, V, 1280], ``augment.build_augmented_features``): perturbed
+        views of each refresh frame, drawn beside the clean one."""
         table = read_episodes_table(dataset) if episodes is None else episodes
         frames = read_frames(dataset)
         frames = frames[frames["episode_index"].isin(set(table["episode_index"]))].reset_index(drop=True)
@@ -61,6 +104,11 @@ class CachedSamples:
             raise ValueError(f"{dataset}: no frames for the selected episodes")
         self.config, self.cache = config, cache
         state = np.stack(frames[schema.STATE_KEY].to_numpy()).astype(np.float32)
+        texts = dict(zip(table["episode_index"], table["instruction"]))
+        self.clone = None
+        if config.expert == "mlp" and config.state_encoding == "clone":  # from q, v before any state mode
+            from wolfvla.policy.vla.modeling_wolfvla import clone_features
+            self.clone = torch.from_numpy(clone_features(state, [texts[e] for e in frames["episode_index"]]))
         if state_mode != "full":  # what the policy will observe (the dataset keeps q, v)
             from wolfvla.robot.state import state_observation
             state = np.stack([state_observation(s[:32], s[32:], state_mode) for s in state]).astype(np.float32)
@@ -74,14 +122,21 @@ class CachedSamples:
         start = np.maximum.accumulate(np.where(first, np.arange(len(frames)), 0))
         lengths = frames.groupby("episode_index")["frame_index"].transform("size").to_numpy()
         self.end = start + lengths  # one past each frame's episode's last global index
-        texts = dict(zip(table["episode_index"], table["instruction"]))
-        text_rows = {e: cache.text_row(t) for e, t in texts.items()}
-        self.text = np.array([text_rows[e] for e in self.episode])
+        phrasings = phrasings or {e: [t] for e, t in texts.items()}
+        order = sorted(texts)  # episode -> its row of phrasing choices
+        local = {e: k for k, e in enumerate(order)}
+        widest = max(len(phrasings[e]) for e in order)
+        self.choices = torch.tensor([[cache.text_row(t) for t in phrasings[e]] + [-1] * (widest - len(phrasings[e]))
+                                     for e in order])
+        self.choice_count = torch.tensor([len(phrasings[e]) for e in order])
+        self.local_episode = torch.from_numpy(np.array([local[e] for e in self.episode]))
         self.vision_start = np.array([cache.episode_start[e] for e in self.episode])
         if config.numeric_tags:
             from wolfvla.policy.vla.modeling_wolfvla import numeric_tag_tokens
-            by_episode = {e: numeric_tag_tokens([t], config.numeric_tag_frequencies)[0] for e, t in texts.items()}
-            self.numeric = torch.stack([by_episode[e] for e in self.episode])
+            self.numeric = numeric_tag_tokens(list(cache.texts), config.numeric_tag_frequencies)  # per text row
+        self.pooled = pooled_vision(cache) if config.expert == "mlp" and config.uses_images else None
+        if self.pooled is not None and augmented is not None:  # [rows, 1 + V, 1280]: the clean view first
+            self.pooled = torch.cat([self.pooled[:, None], torch.from_numpy(np.asarray(augmented)).float()], dim=1)
         self.episodes = int(len(table))
 
     def normalise(self, stats: dict) -> None:
@@ -93,24 +148,46 @@ class CachedSamples:
     def __len__(self) -> int:
         return len(self.raw_state)
 
+    def text_rows(self, index: torch.Tensor) -> torch.Tensor:
+        """The cache's text row each sample reads: one of its episode's phrasings, drawn."""
+        episode = self.local_episode[index]
+        if self.choices.shape[1] == 1:
+            return self.choices[episode, 0]
+        pick = (torch.rand(len(index)) * self.choice_count[episode]).long()
+        return self.choices[episode, pick]
+
+    def pooled_rows(self, rows: torch.Tensor) -> torch.Tensor:
+        """The fast head's pooled features of cache rows [B, F]: with augmented views, each
+        frame reads its clean view or one of the others, drawn."""
+        if self.pooled.dim() == 2:
+            return self.pooled[rows]
+        return self.pooled[rows, torch.randint(self.pooled.shape[1], rows.shape)]
+
     def batch(self, index: torch.Tensor) -> dict[str, torch.Tensor]:
         i = index.numpy()
         steps = i[:, None] + np.arange(self.config.chunk_size)[None]
         pad = steps >= self.end[i][:, None]
         steps = np.minimum(steps, self.end[i][:, None] - 1)
+        text = self.text_rows(index).numpy()
         out = {schema.STATE_KEY: self.state[i], schema.ACTION_KEY: self.action[steps],
-               "action_is_pad": torch.from_numpy(pad),
-               LANGUAGE_STATES: torch.from_numpy(self.cache.language_states[self.text[i]]).float(),
-               LANGUAGE_MASK: torch.from_numpy(self.cache.language_mask[self.text[i]])}
-        if self.config.uses_images:
+               "action_is_pad": torch.from_numpy(pad)}
+        if self.config.expert == "dit" or self.config.vl_path != "none":
+            out[LANGUAGE_STATES] = torch.from_numpy(self.cache.language_states[text]).float()
+            out[LANGUAGE_MASK] = torch.from_numpy(self.cache.language_mask[text])
+        if self.config.uses_images and (self.config.expert == "dit" or self.config.vl_path != "none"):
             m = self.cache.refresh_every
             refresh = self.frame[i] - self.frame[i] % m
             offsets = np.array(self.config.frame_offsets)
             rows = refresh_row(self.vision_start[i][:, None], refresh[:, None] + offsets[None], m)
-            flat = np.sort(np.unique(rows))  # memmap reads in file order
-            block = self.cache.vision[flat]
-            out[VISION_FEATURES] = torch.from_numpy(np.ascontiguousarray(block))[torch.from_numpy(
-                np.searchsorted(flat, rows))].float()  # torch converts float16 ~10x faster than numpy
+            if self.pooled is not None:
+                out[VISION_FEATURES] = self.pooled_rows(torch.from_numpy(rows))
+            else:
+                flat = np.sort(np.unique(rows))  # memmap reads in file order
+                block = self.cache.vision[flat]
+                out[VISION_FEATURES] = torch.from_numpy(np.ascontiguousarray(block))[torch.from_numpy(
+                    np.searchsorted(flat, rows))].float()  # torch converts float16 ~10x faster than numpy
         if self.config.numeric_tags:
-            out[NUMERIC_TAGS] = self.numeric[i]
+            out[NUMERIC_TAGS] = self.numeric[text]
+        if self.clone is not None:
+            out[CLONE_FEATURES] = self.clone[i]
         return out

@@ -29,7 +29,8 @@ LOG_FIELDS = ["step", "loss", "grad_norm", "lr", "samples_per_s", "elapsed_s"]
 
 @dataclass(frozen=True)
 class TrainSettings:
-    """steps: optimiser steps; batch_size: per device (the paper's 32).
+    """steps: optimiser steps; batch_size: per device (None: the paper's 32 for the DiT,
+    256 for the fast MLP head, which needs millions of samples and sees them fast).
     nominal_only / plans_per_family: which episodes (DART ablation, data-scaling curve).
     image: train with the ego camera (False: the w/o-vision variant, no image feature).
     state: ``full`` (q, v with the free-flyer pose) or ``proprio`` (no world pose).
@@ -38,7 +39,7 @@ class TrainSettings:
     language ablations, applied to the training texts as the benchmark applies them."""
 
     steps: int = 30_000
-    batch_size: int = 32
+    batch_size: int | None = None
     seed: int = 0
     save_every: int = 5_000
     log_every: int = 50
@@ -50,7 +51,8 @@ class TrainSettings:
     cache_workers: int = 2
 
     def __post_init__(self):
-        if self.steps < 1 or self.batch_size < 1 or self.save_every < 1 or self.log_every < 1:
+        if self.steps < 1 or (self.batch_size is not None and self.batch_size < 1) or self.save_every < 1 \
+                or self.log_every < 1:
             raise ValueError("steps, batch_size, save_every and log_every must be positive")
         if self.instruction not in TRAINING_INSTRUCTIONS:
             raise ValueError(f"unknown instruction mode {self.instruction!r}; choose one of "
@@ -58,6 +60,11 @@ class TrainSettings:
 
 
 TRAINING_INSTRUCTIONS = ("tagged", "stripped", "empty")
+BATCH_SIZES = {"dit": 32, "mlp": 256}
+
+
+def batch_size_for(settings: TrainSettings, config) -> int:
+    return settings.batch_size or BATCH_SIZES[config.expert]
 
 
 def training_text(text: str, mode: str) -> str:
@@ -119,7 +126,7 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     from wolfvla.policy.vla.cache import DEFAULT_DIR, build_feature_cache
     from wolfvla.policy.vla.modeling_wolfvla import WolfVLAPolicy
     from wolfvla.policy.vla.processor_wolfvla import make_wolfvla_pre_post_processors, training_statistics
-    from wolfvla.policy.vla.samples import CachedSamples, select_episodes
+    from wolfvla.policy.vla.samples import CachedSamples, plan_phrasings, select_episodes
 
     dataset, out = Path(dataset), Path(out)
     overrides = dict(overrides or {})
@@ -138,18 +145,38 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     config.device = accelerator.device.type
     episodes = select_episodes(read_episodes_table(dataset), settings.nominal_only, settings.plans_per_family,
                                settings.seed)
+    phrasings = None
+    if config.expert == "mlp" and config.instruction_resampling and config.vl_path != "none":
+        phrasings = plan_phrasings(episodes, config.instruction_phrasings,
+                                   lambda text: training_text(text, settings.instruction))
     episodes = episodes.assign(instruction=[training_text(t, settings.instruction) for t in episodes["instruction"]])
+    texts = set(episodes["instruction"]) | {t for group in (phrasings or {}).values() for t in group}
     cache = build_feature_cache(dataset, config.vl_refresh_every, cache_dir or DEFAULT_DIR,
-                                workers=settings.cache_workers, progress=progress,
-                                texts=sorted(set(episodes["instruction"])))
+                                workers=settings.cache_workers, progress=progress, texts=sorted(texts))
+    augmented = None
+    if config.expert == "mlp" and config.vision_augmentation and config.uses_images:
+        from wolfvla.policy.vla.augment import build_augmented_features
+        augmented = build_augmented_features(dataset, cache.path, config.vision_augmentation, config.vl_refresh_every,
+                                             workers=settings.cache_workers, progress=progress)
     torch.manual_seed(settings.seed)
-    samples = CachedSamples(dataset, cache, config, episodes=episodes, state_mode=settings.state)
+    samples = CachedSamples(dataset, cache, config, episodes=episodes, state_mode=settings.state,
+                            phrasings=phrasings, augmented=augmented)
     stats = training_statistics(samples.raw_state, samples.raw_action)
     samples.normalise(stats)
+    batch_size = batch_size_for(settings, config)
 
     policy = WolfVLAPolicy(config)
+    if config.expert == "mlp" and config.numeric_tags:  # over the frames, as the state's
+        numeric = samples.numeric[samples.choices[samples.local_episode, 0]].flatten(1).numpy()
+        numeric_stats = training_statistics(numeric, samples.raw_action)["observation.state"]
+        policy.set_numeric_statistics(numeric_stats["mean"], numeric_stats["std"])
+    if samples.clone is not None:
+        feature_stats = training_statistics(samples.clone.numpy(), samples.raw_action)["observation.state"]
+        policy.set_clone_statistics(stats["observation.state"], feature_stats["mean"], feature_stats["std"])
+    shut_until = int(config.vl_warmup_fraction * settings.steps) if config.expert == "mlp" and \
+        config.vl_path == "gated" else 0
     preprocessor, postprocessor = make_wolfvla_pre_post_processors(config, stats)
-    optimizer = config.get_optimizer_preset().build(policy.get_optim_params())
+    optimizer = build_optimizer(config, policy)
     scheduler = config.get_scheduler_preset().build(optimizer, settings.steps)
     step = 0
     if resume and previous is not None:
@@ -161,7 +188,8 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
         out.mkdir(parents=True)
         write_text_atomically(out / SETTINGS, json.dumps({
             "settings": asdict(settings), "overrides": overrides, "dataset": str(dataset), "cache": cache.path.name,
-            "episodes": samples.episodes, "frames": len(samples),
+            "episodes": samples.episodes, "frames": len(samples), "batch_size": batch_size,
+            "texts": len(cache.texts),
             "parameters_trained": sum(p.numel() for p in policy.parameters())}, indent=1))
     policy, optimizer, scheduler = accelerator.prepare(policy, optimizer, scheduler)
     log_rows = read_log(out, up_to=step)
@@ -171,7 +199,8 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     started, window_start, window_loss, window_n = time.time(), time.time(), 0.0, 0
     elapsed_before = log_rows[-1]["elapsed_s"] if log_rows else 0.0
     while step < settings.steps:
-        batch = samples.batch(torch.randint(len(samples), (settings.batch_size,)))
+        accelerator.unwrap_model(policy).vl_open = step >= shut_until  # state path first, then VL may add
+        batch = samples.batch(torch.randint(len(samples), (batch_size,)))
         batch = {k: v.to(accelerator.device) for k, v in batch.items()}
         with accelerator.autocast():
             loss, _ = policy(batch)
@@ -186,7 +215,7 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
             now = time.time()
             row = {"step": step, "loss": window_loss / window_n, "grad_norm": float(grad_norm),
                    "lr": scheduler.get_last_lr()[0],
-                   "samples_per_s": window_n * settings.batch_size / max(now - window_start, 1e-9),
+                   "samples_per_s": window_n * batch_size / max(now - window_start, 1e-9),
                    "elapsed_s": elapsed_before + now - started}
             log_rows.append(row)
             bar.set_postfix(loss=f"{row['loss']:.4f}", samples_s=f"{row['samples_per_s']:.0f}")
@@ -200,12 +229,20 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
             model.save_pretrained(pretrained)
             preprocessor.save_pretrained(pretrained)
             postprocessor.save_pretrained(pretrained)
-            save_training_state(directory, step, optimizer, scheduler, batch_size=settings.batch_size)
+            save_training_state(directory, step, optimizer, scheduler, batch_size=batch_size)
             update_last_checkpoint(directory)
     bar.close()
     _write_log(out, log_rows)
     plot_loss(out)
     return _last_checkpoint(out) / "pretrained_model"
+
+
+def build_optimizer(config, policy) -> torch.optim.Optimizer:
+    """The config's AdamW, fused into one kernel on the CPU as on a GPU: the per-parameter
+    loop of the default implementation cost the fast head about a fifth of its step (profiled)."""
+    preset = config.get_optimizer_preset()
+    return torch.optim.AdamW(policy.get_optim_params(), lr=preset.lr, betas=preset.betas, eps=preset.eps,
+                             weight_decay=preset.weight_decay, fused=True)
 
 
 def read_log(out: Path | str, up_to: float = float("inf")) -> list[dict]:

@@ -1,0 +1,249 @@
+"""The walk-forward probe ladder: which inputs let WOLF-VLA's head learn to walk.
+
+    .venv/bin/python benchmarks/vla_probe.py --out data/probe [--rungs wolfvla ...] [--seeds 0 1] \\
+        [--states full proprio] [--jobs 2] [--steps 25000]
+
+1. generates the probe dataset into ``OUT/dataset`` (20 walk-forward plans of the training
+   split, a nominal and 2 DART rollouts each: ``wolfvla generate --preset tiny --families
+   walk_forward --episodes 60``) and builds its feature cache in ``OUT/cache``;
+2. runs the OC expert on the exam (the ``small`` protocol's 20 walk-forward S episodes: 10
+   unseen motions x with and without distractors), which also solves every reference;
+3. trains each rung x state x seed at equal samples (``--steps`` x 256) into
+   ``OUT/<rung>[-proprio]/seed<S>/train`` and evaluates it closed loop in MuJoCo into
+   ``OUT/<rung>[-proprio]/seed<S>/`` (the protocol's ``episodes.jsonl``, ``aggregate.csv``);
+4. writes ``OUT/vla_probe.md``: success with its 95% Wilson interval, falls, training
+   wall-clock and samples/s per rung, beside the expert.
+
+Every piece resumes: a finished dataset, cache, training or evaluation is not redone, a
+killed one continues (training from its last checkpoint, evaluation from its records).
+Each rung differs from its parent only in the settings it names (``RUNGS``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+EXAM = ["--preset", "small", "--families", "walk_forward", "--horizons", "S", "--episodes", "10"]
+DATASET = ["--preset", "tiny", "--families", "walk_forward", "--episodes", "60"]
+
+
+@dataclass(frozen=True)
+class Rung:
+    """One step of the ladder: ``parent``'s settings with ``config`` (WolfVLAConfig fields)
+    and ``image`` changed. The root names every setting the ladder varies."""
+
+    name: str
+    parent: str | None
+    config: dict = field(default_factory=dict)
+    image: bool | None = None
+    why: str = ""
+
+
+RUNGS = {r.name: r for r in [
+    Rung("state_numbers", None, {"state_encoding": "raw", "numeric_tags": True, "vl_path": "none",
+                                 "instruction_resampling": False}, image=False,
+         why="raw state + the tags' numbers as plain values and Fourier features; no VL"),
+    Rung("clone_features", "state_numbers", {"state_encoding": "clone", "numeric_tags": False},
+         why="the control: the clone's base-frame features and parsed goal"),
+    Rung("vl_wide", "state_numbers", {"vl_path": "wide"}, image=True,
+         why="+ masked-mean MiniLM (384) and pooled EfficientNet (1280 -> 128), concatenated"),
+    Rung("vl_narrow", "vl_wide", {"vl_path": "narrow"},
+         why="the VL summary attention-pooled to 8 + 8 x frames values with dropout 0.3"),
+    Rung("vl_gated", "vl_narrow", {"vl_path": "gated"},
+         why="the narrow summary through a zero-start tanh gate, shut for the first half"),
+    Rung("vl_resampled", "vl_narrow", {"instruction_resampling": True},
+         why="the narrow summary, each sample reading a random phrasing of its plan"),
+    Rung("vl_augmented", "vl_narrow", {"vision_augmentation": 3},
+         why="the narrow summary, each sample reading its frame or one of 3 cropped, jittered views"),
+    Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
+]}
+
+
+def resolved(name: str) -> tuple[dict, bool]:
+    """(WolfVLAConfig overrides, image on) of a rung, its ancestors' applied first."""
+    rung = RUNGS[name]
+    config, image = resolved(rung.parent) if rung.parent else ({}, True)
+    return {**config, **rung.config}, image if rung.image is None else rung.image
+
+
+def run_logged(command: list[str], log: Path) -> None:
+    """Run a wolfvla command, appending its output to ``log``; RuntimeError naming the log."""
+    log.parent.mkdir(parents=True, exist_ok=True)
+    with log.open("a") as stream:
+        stream.write(f"$ {' '.join(command)}\n")
+        stream.flush()
+        done = subprocess.run(command, stdout=stream, stderr=subprocess.STDOUT)
+    if done.returncode:
+        raise RuntimeError(f"{' '.join(command[:4])} ... failed ({done.returncode}); see {log}")
+
+
+def wolfvla(*args: str) -> list[str]:
+    return [sys.executable, "-m", "wolfvla.cli", *args]
+
+
+def prepare(out: Path) -> Path:
+    dataset = out / "dataset"
+    if not (dataset / "meta" / "info.json").exists():
+        print("generating the probe dataset (about 3 min on 2 cores)", file=sys.stderr)
+        run_logged(wolfvla("generate", *DATASET, "--workers", "2", "--out", str(dataset)), out / "generate.log")
+    from wolfvla.policy.vla.cache import build_feature_cache
+
+    build_feature_cache(dataset, 3, out / "cache", workers=2)  # the vision part every rung shares
+    return dataset
+
+
+def evaluate_expert(out: Path) -> None:
+    target = out / "expert"
+    if not (target / "aggregate.csv").exists():
+        print("the OC expert on the exam (solves every reference of the small protocol once)", file=sys.stderr)
+        run_logged(wolfvla("evaluate", "--policy", "expert", *EXAM, "--workers", "2", "--out", str(target)),
+                   out / "expert.log")
+
+
+def trained(train: Path, steps: int) -> bool:
+    log = train / "train_log.csv"
+    if not (train / "checkpoints" / "last" / "pretrained_model" / "config.json").exists() or not log.exists():
+        return False
+    rows = list(csv.DictReader(log.open()))
+    return bool(rows) and int(float(rows[-1]["step"])) >= steps
+
+
+def job(out: Path, dataset: Path, rung: str, state: str, seed: int, steps: int) -> Path:
+    """Train (or resume) and evaluate one rung x state x seed; returns its folder."""
+    config, image = resolved(rung)
+    folder = out / (rung if state == "full" else f"{rung}-{state}") / f"seed{seed}"
+    train = folder / "train"
+    settings = [f"{k}={json.dumps(v) if isinstance(v, bool) else v}" for k, v in config.items()]
+    if not trained(train, steps):
+        run_logged(wolfvla("train", "--policy", "wolfvla", "--preset", "small", "--dataset", str(dataset),
+                           "--out", str(train), "--steps", str(steps), "--save-every", str(max(1, steps // 5)),
+                           "--seed", str(seed), "--image", "on" if image else "off", "--state", state,
+                           "--cache", str(out / "cache"), "--resume", *(["--set", *settings] if settings else [])),
+                   folder / "log.txt")
+    if not (folder / "aggregate.csv").exists():
+        run_logged(wolfvla("evaluate", "--policy", str(train), *EXAM, "--dataset", str(dataset), "--state", state,
+                           "--workers", "1", "--out", str(folder)), folder / "log.txt")
+    return folder
+
+
+def summary(folder: Path) -> dict:
+    records = [json.loads(line) for line in (folder / "episodes.jsonl").read_text().splitlines() if line.strip()]
+    row = {"n": len(records), "success": sum(r["success"] for r in records), "fell": sum(r["fell"] for r in records),
+           "progress": float(np.median([r["steps"] / r["reference_steps"] for r in records])),
+           "eval_s": sum(r["wall_s"] for r in records)}
+    log = folder / "train" / "train_log.csv"
+    if log.exists():
+        rows = list(csv.DictReader(log.open()))
+        row["train_min"] = float(rows[-1]["elapsed_s"]) / 60
+        row["samples_per_s"] = float(np.median([float(r["samples_per_s"]) for r in rows[1:] or rows]))
+        row["loss"] = float(rows[-1]["loss"])
+    return row
+
+
+def write_table(out: Path, rungs: list[str], states: list[str], seeds: list[int]) -> Path:
+    from wolfvla.benchmark.statistics import rate_with_interval
+
+    lines = ["# The walk-forward probe ladder", "",
+             f"Exam: the `small` protocol's 20 walk-forward S episodes (unseen motions, held-out object-colour "
+             f"pairs, perturbed starts), closed loop in MuJoCo. Success with its 95% Wilson interval.", "",
+             "| rung | state | seed | success | fell | median steps / reference | train min | samples/s | "
+             "final loss | what it changes |", "|---|---|---|---|---:|---:|---:|---:|---:|---|"]
+    if (out / "expert" / "episodes.jsonl").exists():
+        e = summary(out / "expert")
+        lines.append(f"| OC expert | full | - | {rate_with_interval(e['success'], e['n'])} | {e['fell']} | "
+                     f"{e['progress']:.2f} | | | | sees the reference (upper bound) |")
+    for rung in rungs:
+        for state in states:
+            pooled = [0, 0, 0]
+            for seed in seeds:
+                folder = out / (rung if state == "full" else f"{rung}-{state}") / f"seed{seed}"
+                if not (folder / "aggregate.csv").exists():
+                    continue
+                s = summary(folder)
+                pooled = [pooled[0] + s["success"], pooled[1] + s["n"], pooled[2] + s["fell"]]
+                lines.append(f"| {rung} | {state} | {seed} | {rate_with_interval(s['success'], s['n'])} | "
+                             f"{s['fell']} | {s['progress']:.2f} | {s.get('train_min', float('nan')):.1f} | "
+                             f"{s.get('samples_per_s', float('nan')):.0f} | {s.get('loss', float('nan')):.3f} | "
+                             f"{RUNGS[rung].why} |")
+            if len([s for s in seeds]) > 1 and pooled[1]:
+                lines.append(f"| **{rung}** | {state} | all | **{rate_with_interval(pooled[0], pooled[1])}** | "
+                             f"{pooled[2]} | | | | | seeds pooled |")
+    lines += ["", f"Made by `benchmarks/vla_probe.py --out {out} --rungs {' '.join(rungs)} --states "
+                  f"{' '.join(states)} --seeds {' '.join(map(str, seeds))}` on {time.strftime('%Y-%m-%d')}."]
+    path = out / "vla_probe.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+NOTES = "<!-- notes: kept when the table is published again -->"
+RECORDS = ("episodes.jsonl", "protocol.json", "aggregate.csv", "summary.json")
+TRAINING_RECORDS = ("wolfvla_train.json", "train_log.csv")
+
+
+def publish(out: Path, records: Path) -> None:
+    """Copy ``vla_probe.md`` and each finished run's records (no checkpoints) to
+    ``records/vla_probe.md`` and ``records/vla_probe/<run>/seed<S>/``."""
+    import shutil
+
+    records.mkdir(parents=True, exist_ok=True)
+    table, target = (out / "vla_probe.md").read_text(), records / "vla_probe.md"
+    notes = target.read_text().partition(NOTES)[2] if target.exists() and NOTES in target.read_text() else ""
+    target.write_text(table + (f"\n{NOTES}{notes}" if notes else ""))  # the hand-written reading survives
+    for folder in sorted(p.parent for p in out.glob("*/*/aggregate.csv")) + [out / "expert"]:
+        if not (folder / "aggregate.csv").exists():
+            continue
+        target = records / "vla_probe" / folder.relative_to(out)
+        target.mkdir(parents=True, exist_ok=True)
+        for name in RECORDS:
+            if (folder / name).exists():
+                shutil.copy(folder / name, target / name)
+        for name in TRAINING_RECORDS:
+            if (folder / "train" / name).exists():
+                shutil.copy(folder / "train" / name, target / name)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", required=True, type=Path)
+    parser.add_argument("--rungs", nargs="+", default=list(RUNGS), choices=list(RUNGS), metavar="NAME")
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0])
+    parser.add_argument("--states", nargs="+", default=["full"], choices=["full", "proprio"])
+    parser.add_argument("--steps", type=int, default=25_000, help="optimiser steps of every rung (batch 256)")
+    parser.add_argument("--jobs", type=int, default=2, help="rungs trained and evaluated at once (1 core each)")
+    parser.add_argument("--records", type=Path, metavar="DIR",
+                        help="also copy the table and every run's small records here (e.g. benchmarks/results)")
+    args = parser.parse_args()
+    if args.jobs < 1 or args.steps < 1:
+        parser.error("--jobs and --steps must be at least 1")
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    started = time.time()
+    dataset = prepare(args.out)
+    evaluate_expert(args.out)
+    todo = [(rung, state, seed) for rung in args.rungs for state in args.states for seed in args.seeds
+            if not (state == "proprio" and resolved(rung)[0].get("state_encoding") == "clone")]
+    with ThreadPoolExecutor(args.jobs) as pool:
+        futures = {pool.submit(job, args.out, dataset, *spec, args.steps): spec for spec in todo}
+        for future, spec in futures.items():
+            folder = future.result()
+            s = summary(folder)
+            print(f"{'/'.join(map(str, spec))}: {s['success']}/{s['n']} succeeded, {s['fell']} fell", file=sys.stderr)
+    path = write_table(args.out, args.rungs, args.states, args.seeds)
+    print(path.read_text())
+    if args.records:
+        publish(args.out, args.records)
+    print(f"probe wall-clock: {(time.time() - started) / 60:.1f} min", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,203 @@
+"""The fast head (expert=mlp): the VL bottleneck's width reaches the network, the gated
+path starts shut and stays shut while training holds it, resampling draws phrasings of
+the sample's own plan only, the clone encoding equals the clone's features, and the
+probe's rungs differ only in the settings they name."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+from wolfvla.policy.vla.modeling_wolfvla import CLONE_FEATURES, WolfVLAPolicy, clone_feature_dim
+from wolfvla.policy.vla.processor_wolfvla import training_statistics
+
+from test_vla import small_config, synthetic_batch
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def pooled(batch: dict) -> dict:
+    """The cache's rows as the fast head trains on them: cells mean-pooled."""
+    return {**batch, "vision_features": batch["vision_features"].mean(dim=(-2, -1))}
+
+
+@pytest.mark.parametrize("width", [3, 8])
+def test_bottleneck_width_reaches_the_network(width):
+    config = small_config(vl_path="narrow", vl_width=width)
+    policy = WolfVLAPolicy(config)
+    frames = len(config.frame_offsets)
+    assert policy.summary.dim == width * (1 + frames)
+    (summary,) = policy.vision_language(pooled(synthetic_batch(config, b=4)))
+    assert summary.shape == (4, width * (1 + frames))
+    # the narrow summary is concatenated to the conditioning: the first layer reads it
+    condition = policy._condition(synthetic_batch(config, b=4)).shape[1]
+    assert policy.head.linears[0].in_features == 16 * 25 + 64 + condition + width * (1 + frames)
+    wide = WolfVLAPolicy(small_config(vl_path="wide"))
+    assert wide.summary.dim == 384 + 128 * frames
+
+
+def test_gated_summary_starts_shut_and_opens_only_with_its_gate():
+    torch.manual_seed(0)
+    policy = WolfVLAPolicy(small_config(vl_path="gated", vl_dropout=0.0)).eval()
+    batch = pooled(synthetic_batch(policy.config, b=3))
+    other = {**batch, "vision_features": batch["vision_features"] + 5.0, "language_states":
+             batch["language_states"] * -1.0}
+    tau = torch.full((3,), 0.4)
+    condition = policy._condition(batch)
+
+    def velocity(b):
+        return policy._velocity(batch["action"], tau, condition, policy.vision_language(b))
+
+    assert torch.equal(velocity(batch), velocity(other))  # gate 0 at the start: VL adds nothing
+    with torch.no_grad():
+        policy.head.gates.fill_(0.3)
+    assert (velocity(batch) - velocity(other)).abs().max() > 1e-3
+    policy.vl_open = False  # training's state-first phase: shut whatever the gate says
+    assert torch.equal(velocity(batch), velocity(other))
+    # the gate penalty counts only while the path is open
+    policy.train()
+    shut = policy(batch)[0]
+    policy.vl_open = True
+    opened, info = policy(batch)
+    assert "gate" in info and info["gate"] == pytest.approx(np.tanh(0.3), abs=1e-6)
+    assert opened.item() != shut.item()
+
+
+def test_resampling_draws_phrasings_of_its_own_plan_only():
+    from wolfvla.instructions import instruct
+    from wolfvla.policy.vla.language import parse_numeric_tags
+    from wolfvla.policy.vla.samples import plan_phrasings
+    from wolfvla.scene.tasks import sample_task
+
+    rows = []
+    for k, seed in enumerate((3, 11)):
+        task = sample_task("walk_forward", seed, "train")
+        own = instruct(task, 1000 + k)["instruction"]  # as generation writes it
+        rows.append({"episode_index": k, "plan_id": f"plan{k}", "instruction": own,
+                     "scene": json.dumps(task.scene.to_dict()), "params": json.dumps(task.params)})
+    table = pd.DataFrame(rows)
+    phrasings = plan_phrasings(table, count=12)
+    numbers = [parse_numeric_tags(rows[k]["instruction"])[0] for k in range(2)]
+    assert not np.allclose(numbers[0], numbers[1])  # two plans, two distances
+    for k in range(2):
+        texts = phrasings[k]
+        assert texts[0] == rows[k]["instruction"] and len(set(texts)) == len(texts) >= 4
+        for text in texts:  # every phrasing carries its own plan's numbers, never the other's
+            values, present = parse_numeric_tags(text)
+            assert present[0] and values[0] == pytest.approx(numbers[k][0], abs=0.006)
+    stripped = plan_phrasings(table, count=12, transform=lambda t: "")
+    assert all(texts == [""] for texts in stripped.values())
+
+
+def test_samples_draw_among_their_episodes_phrasings():
+    from wolfvla.policy.vla.samples import CachedSamples
+
+    samples = CachedSamples.__new__(CachedSamples)  # only the drawing: two episodes, 3 and 1 phrasings
+    samples.choices = torch.tensor([[4, 7, 9], [2, -1, -1]])
+    samples.choice_count = torch.tensor([3, 1])
+    samples.local_episode = torch.tensor([0, 0, 1, 1])
+    torch.manual_seed(0)
+    drawn = torch.stack([samples.text_rows(torch.tensor([0, 1, 2, 3])) for _ in range(200)])
+    assert set(drawn[:, :2].flatten().tolist()) == {4, 7, 9}
+    assert set(drawn[:, 2:].flatten().tolist()) == {2}
+
+
+def test_clone_encoding_reads_the_clones_features():
+    from wolfvla.policy.clone.processor_clone import Goal, features
+
+    rng = np.random.default_rng(0)
+    states = rng.normal(size=(50, 63))
+    states[:, 3:7] = [0.0, 0.0, 0.1, 1.0]
+    stats = training_statistics(states, rng.normal(size=(50, 25)))
+    config = small_config(state_encoding="clone", numeric_tags=False, vl_path="none")
+    policy = WolfVLAPolicy(config)
+    text = "Walk forward <DIST>1.40 m</DIST> to the red cube"
+    raw = features(states, Goal.from_instruction(text))
+    assert raw.shape[1] == clone_feature_dim()
+    policy.set_clone_statistics(stats["observation.state"], raw.mean(0), raw.std(0) + 1.0)
+    normalised = (torch.as_tensor(states, dtype=torch.float32) - stats["observation.state"]["mean"]) / \
+        stats["observation.state"]["std"]
+    from_state = policy._condition({"observation.state": normalised, "task": [text] * 50})
+    from_cache = policy._condition({"observation.state": normalised,
+                                    CLONE_FEATURES: torch.as_tensor(raw, dtype=torch.float32)})
+    assert torch.allclose(from_state, from_cache, atol=1e-4)
+    assert torch.allclose(from_cache, torch.as_tensor((raw - raw.mean(0)) / (raw.std(0) + 1.0),
+                                                      dtype=torch.float32), atol=1e-5)
+    with pytest.raises(ValueError, match="full state"):
+        from lerobot.configs.types import FeatureType, PolicyFeature
+
+        from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
+
+        WolfVLAPolicy(WolfVLAConfig(input_features={"observation.state": PolicyFeature(FeatureType.STATE, (59,))},
+                                    output_features={"action": PolicyFeature(FeatureType.ACTION, (25,))},
+                                    state_encoding="clone", device="cpu", push_to_hub=False))
+
+
+def test_probe_rungs_differ_only_in_the_settings_they_name():
+    spec = importlib.util.spec_from_file_location("vla_probe", ROOT / "benchmarks" / "vla_probe.py")
+    probe = importlib.util.module_from_spec(spec)
+    sys.modules["vla_probe"] = probe  # dataclasses look their module up
+    spec.loader.exec_module(probe)
+    for name, rung in probe.RUNGS.items():
+        config, image = probe.resolved(name)
+        small_config(**config)  # every rung is a valid WOLF-VLA configuration
+        if rung.parent is None:
+            continue
+        parent, parent_image = probe.resolved(rung.parent)
+        changed = {k for k in set(config) | set(parent) if config.get(k) != parent.get(k)}
+        assert changed == set(rung.config), name  # exactly what it names, and each really changes
+        assert (image != parent_image) == (rung.image is not None and rung.image != parent_image), name
+    # the default rung is the package's defaults, camera on
+    assert probe.resolved("wolfvla") == ({}, True)
+
+
+def test_augmented_views_differ_and_are_reproducible():
+    from wolfvla.policy.vla.augment import augment_frame
+
+    rng = np.random.default_rng(0)
+    frame = np.zeros((224, 224, 3), dtype=np.uint8)
+    frame[80:150, 90:140] = (200, 40, 40)  # a red target on a dark floor
+    frame += rng.integers(0, 30, frame.shape, dtype=np.uint8)
+    views = [augment_frame(frame, np.random.default_rng([7, v])) for v in range(3)]
+    assert all(v.shape == frame.shape and v.dtype == np.uint8 for v in views)
+    assert all(np.abs(v.astype(int) - frame).mean() > 2 for v in views)  # each one perturbed
+    assert np.abs(views[0].astype(int) - views[1]).mean() > 2  # and different from each other
+    assert np.array_equal(views[0], augment_frame(frame, np.random.default_rng([7, 0])))  # seeded
+    red = [(v[..., 0].astype(int) - v[..., 1] > 80).mean() for v in views]
+    assert min(red) > 0.02  # the target stays in view
+
+
+def test_samples_draw_a_view_of_each_frame():
+    from wolfvla.policy.vla.samples import CachedSamples
+
+    samples = CachedSamples.__new__(CachedSamples)
+    samples.pooled = torch.arange(2 * 3 * 1280, dtype=torch.float32).view(2, 3, 1280)  # 2 rows, clean + 2 views
+    rows = torch.tensor([[0, 1]] * 300)
+    torch.manual_seed(0)
+    drawn = samples.pooled_rows(rows)
+    assert drawn.shape == (300, 2, 1280)
+    assert {int(x) // 1280 for x in drawn[:, 0, 0]} == {0, 1, 2} and {int(x) // 1280 for x in drawn[:, 1, 0]} == {3, 4, 5}
+
+
+def test_tag_numbers_reach_the_head_standardised():
+    """Scaled only to [-1, 1] a distance varies by ~0.05 over the training plans; the head
+    reads it standardised like the state (statistics saved with the weights)."""
+    from wolfvla.policy.vla.language import numeric_tag_features
+
+    policy = WolfVLAPolicy(small_config(vl_path="none"))
+    texts = [f"Walk forward <DIST>{d:.2f} m</DIST> to the red cube" for d in np.linspace(1.25, 2.1, 20)]
+    numeric = numeric_tag_features(texts, 8).flatten(1).numpy()
+    stats = training_statistics(numeric, np.zeros((20, 25)))["observation.state"]
+    policy.set_numeric_statistics(stats["mean"], stats["std"])
+    condition = policy._condition({"observation.state": torch.zeros(20, 63), "task": texts})
+    distance = condition[:, 63 + 1]  # the first field's plain value, after its presence flag
+    assert numeric[:, 1].std() < 0.1 and distance.std().item() == pytest.approx(1.0, abs=0.05)
+    assert distance.mean().item() == pytest.approx(0.0, abs=1e-5)
+    assert torch.equal(condition[:, 63], torch.zeros(20))  # a constant presence flag stays put, not blown up

@@ -1,0 +1,129 @@
+"""The fast action head (``expert="mlp"``): flow matching over the whole chunk with an MLP
+whose conditioning is a small vector, and the vision-language summaries that feed it.
+
+Why an MLP and not the DiT: the feedback law a walking humanoid needs is learned from
+millions of samples (the probe's head saw 6.4M), and on 2 CPU cores the DiT sees ~150
+samples/s where this head sees thousands (``benchmarks/vla_speed.py``).
+
+Why a *small* conditioning vector: each training episode has its own phrasing and
+scene, so wide vision-language features name the episode and the head memorises
+episodes instead of learning the correction from the state (it fell in every episode
+of the probe; ``benchmarks/results/vla_probe.md``). The head reads
+
+- the state (normalised, or the clone's hand-made features: ``state_encoding``),
+- the tags' numbers as plain values, presence flags and Fourier features,
+- and, by ``vl_path``, a vision-language summary: ``wide`` (concatenated as it is),
+  ``narrow`` (a few attention-pooled dimensions with dropout, concatenated) or
+  ``gated`` (the narrow summary added to every layer through a tanh gate that starts
+  at zero, is penalised, and stays shut while the state path learns first).
+
+Every layer is FiLM-modulated by [flow-time embedding, conditioning] (Diffusion Policy's
+FiLM) through one modulation shared by all layers (FLOWER's global AdaLN: a third of
+the cost of one per layer, which on one core is the difference between ~3k and ~5k
+samples/s), zero-initialised so the net starts as a plain MLP over [noisy chunk, time,
+conditioning], the prototype that walked.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import Tensor, nn
+
+from wolfvla.policy.vla.networks import sinusoidal
+
+TIME_DIM = 64
+WIDE_VISION_DIM = 128
+
+
+def masked_mean(tokens: Tensor, mask: Tensor) -> Tensor:
+    """[B, L, D] tokens averaged over their real positions -> [B, D]."""
+    weights = mask.float()[..., None]
+    return (tokens * weights).sum(1) / weights.sum(1).clamp(min=1.0)
+
+
+class AttentionPool(nn.Module):
+    """A learned query's softmax over the valid tokens, then a projection to ``width``.
+    (MiniLM's last hidden states are layer-normalised already: no norm of its own.)"""
+
+    def __init__(self, dim: int, width: int):
+        super().__init__()
+        self.score = nn.Linear(dim, 1)
+        self.project = nn.Linear(dim, width)
+
+    def forward(self, tokens: Tensor, mask: Tensor) -> Tensor:
+        scores = self.score(tokens)[..., 0].masked_fill(~mask, float("-inf"))
+        weights = torch.softmax(scores, dim=-1).nan_to_num(0.0)  # a text with no token reads zero
+        return self.project(torch.einsum("bl,bld->bd", weights, tokens))
+
+
+class VisionLanguageSummary(nn.Module):
+    """[B, D] from pooled vision [B, F, C] (None without the camera) and language token
+    states [B, L, 384] with their mask."""
+
+    def __init__(self, mode: str, vision_channels: int | None, frames: int, language_dim: int, width: int,
+                 dropout: float):
+        super().__init__()
+        self.mode = mode
+        self.frames = frames if vision_channels else 0
+        if mode == "wide":
+            self.vision = nn.Linear(vision_channels, WIDE_VISION_DIM) if vision_channels else None
+            self.language = None
+            self.dim = language_dim + WIDE_VISION_DIM * self.frames
+        else:
+            self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Linear(vision_channels, width)) \
+                if vision_channels else None
+            self.language = AttentionPool(language_dim, width)
+            self.dim = width * (1 + self.frames)
+        self.dropout = nn.Dropout(dropout) if mode != "wide" else nn.Identity()
+
+    def forward(self, vision: Tensor | None, language: Tensor, language_mask: Tensor) -> Tensor:
+        words = masked_mean(language, language_mask) if self.language is None else \
+            self.language(language, language_mask)
+        parts = [words]
+        if self.vision is not None:
+            parts.append(self.vision(vision).flatten(1))
+        return self.dropout(torch.cat(parts, dim=-1))
+
+
+class FlowMLP(nn.Module):
+    """Velocity (or, for the regression head, the actions) [B, H, A] of a noisy chunk."""
+
+    def __init__(self, action_dim: int, horizon: int, condition_dim: int, summary_dim: int, width: int,
+                 layers: int, gated: bool):
+        super().__init__()
+        self.horizon, self.action_dim, self.gated = horizon, action_dim, gated
+        concat = 0 if gated else summary_dim
+        film_in = TIME_DIM + condition_dim + concat
+        sizes = [horizon * action_dim + film_in] + [width] * layers
+        self.linears = nn.ModuleList(nn.Linear(a, b) for a, b in zip(sizes[:-1], sizes[1:]))
+        self.film = nn.Linear(film_in, 2 * width)  # global: one scale and shift for every layer
+        nn.init.zeros_(self.film.weight)
+        nn.init.zeros_(self.film.bias)
+        if gated and summary_dim:
+            self.summary_in = nn.ModuleList(nn.Linear(summary_dim, width) for _ in range(layers))
+            self.gates = nn.Parameter(torch.zeros(layers))
+        else:
+            self.summary_in, self.gates = None, None
+        self.out = nn.Linear(width, horizon * action_dim)
+
+    def gate_values(self) -> Tensor | None:
+        return None if self.gates is None else torch.tanh(self.gates)
+
+    def forward(self, noisy: Tensor, tau: Tensor, condition: Tensor, summary: Tensor | None,
+                summary_open: bool = True) -> Tensor:
+        b = noisy.shape[0]
+        pieces = [sinusoidal(tau, TIME_DIM), condition]
+        if summary is not None and not self.gated:
+            pieces.append(summary)
+        film_in = torch.cat(pieces, dim=-1)
+        h = torch.cat([noisy.reshape(b, -1), film_in], dim=-1)
+        gates = self.gate_values() if (self.summary_in is not None and summary is not None and summary_open) \
+            else None
+        scale, shift = self.film(film_in).chunk(2, dim=-1)
+        scale = 1 + scale
+        for i, linear in enumerate(self.linears):
+            h = linear(h) * scale + shift
+            if gates is not None:
+                h = h + gates[i] * self.summary_in[i](summary)
+            h = torch.relu(h)
+        return self.out(h).view(b, self.horizon, self.action_dim)
