@@ -52,8 +52,10 @@ class Rung:
 
 RUNGS = {r.name: r for r in [
     Rung("state_numbers", None, {"state_encoding": "raw", "numeric_tags": True, "vl_path": "none",
-                                 "instruction_resampling": False}, image=False,
+                                 "instruction_resampling": False, "film": "none"}, image=False,
          why="raw state + the tags' numbers as plain values and Fourier features; no VL"),
+    Rung("state_numbers_film", "state_numbers", {"film": "time+condition"},
+         why="+ FiLM of every layer by [time, conditioning] (one shared modulation)"),
     Rung("clone_features", "state_numbers", {"state_encoding": "clone", "numeric_tags": False},
          why="the control: the clone's base-frame features and parsed goal"),
     Rung("vl_wide", "state_numbers", {"vl_path": "wide"}, image=True,
@@ -67,6 +69,8 @@ RUNGS = {r.name: r for r in [
     Rung("vl_augmented", "vl_narrow", {"vision_augmentation": 3},
          why="the narrow summary, each sample reading its frame or one of 3 cropped, jittered views"),
     Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
+    Rung("wolfvla_film", "wolfvla", {"film": "time+condition"},
+         why="the defaults + FiLM of every layer by [time, conditioning]"),
 ]}
 
 

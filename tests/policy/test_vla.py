@@ -338,3 +338,31 @@ def test_language_ablations_train_on_the_altered_texts(tiny_vla, tmp_path, mode)
     assert set(encoded.texts) == wanted and not any("<" in t for t in encoded.texts)
     with pytest.raises(ValueError, match="instruction mode"):
         TrainSettings(instruction="paraphrased")
+
+
+def test_augmented_views_are_cached_once_and_trained_on(tiny_vla, tmp_path):
+    """vision_augmentation=1: one perturbed view per refresh frame, beside the vision cache,
+    the same rows; a second run reuses it; training reads it."""
+    import json
+
+    from wolfvla.policy.vla.augment import augmented_key, build_augmented_features
+    from wolfvla.policy.vla.cache import build_feature_cache
+    from wolfvla.policy.vla.train import TrainSettings, train_vla
+
+    dataset, cache_dir = tiny_vla["dataset"], tmp_path / "cache"
+    shutil.copytree(tiny_vla["cache"], cache_dir)
+    small = {k: v for k, v in SMALL.items() if k != "image_size"}
+    train_vla(dataset, tmp_path / "run", TrainSettings(steps=2, log_every=1), {**small, "vision_augmentation": 1},
+              progress=False, cache_dir=cache_dir)
+    cache = build_feature_cache(dataset, 3, cache_dir, workers=1, progress=False)
+    folder = cache.path.with_name(augmented_key(cache.path.name, 1))
+    views = np.load(folder / "features.npy")
+    clean = cache.vision[:].astype(np.float32).mean(axis=(-2, -1))
+    assert views.shape == (len(cache.vision), 1, 1280) and np.abs(views).max() > 0
+    # a perturbed view is near its own frame, not a copy of it
+    gap = np.abs(views[:, 0].astype(np.float32) - clean).mean(axis=1)
+    assert 0 < gap.mean() < np.abs(clean - clean[::-1]).mean()
+    stamp = (folder / "features.npy").stat().st_mtime_ns
+    build_augmented_features(dataset, cache.path, 1, 3, workers=1, progress=False)
+    assert (folder / "features.npy").stat().st_mtime_ns == stamp
+    assert json.loads((tmp_path / "run" / "wolfvla_train.json").read_text())["overrides"]["vision_augmentation"] == 1

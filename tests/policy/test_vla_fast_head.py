@@ -201,3 +201,27 @@ def test_tag_numbers_reach_the_head_standardised():
     assert numeric[:, 1].std() < 0.1 and distance.std().item() == pytest.approx(1.0, abs=0.05)
     assert distance.mean().item() == pytest.approx(0.0, abs=1e-5)
     assert torch.equal(condition[:, 63], torch.zeros(20))  # a constant presence flag stays put, not blown up
+
+
+def test_a_config_that_no_longer_describes_its_weights_is_refused(tmp_path):
+    """LeRobot loads non-strictly by default (what does not match stays at random init);
+    the benchmark's loader is strict, so an edited or stale config.json cannot be examined
+    as another network."""
+    from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
+    from wolfvla.policy.vla.processor_wolfvla import make_wolfvla_pre_post_processors
+
+    config = small_config(image_size=224, film="time+condition", vl_path="none")
+    policy = WolfVLAPolicy(config)
+    rng = np.random.default_rng(0)
+    pre, post = make_wolfvla_pre_post_processors(config, training_statistics(rng.normal(size=(50, 63)),
+                                                                             rng.normal(size=(50, 25))))
+    folder = tmp_path / "pretrained_model"
+    for part in (policy, pre, post):
+        part.save_pretrained(folder)
+    observation = {"state": np.zeros(63), "image": np.zeros((224, 224, 3), np.uint8),
+                   "instruction": "Walk forward <DIST>1.2 m</DIST> to the red cube"}
+    LeRobotCheckpointPolicy(folder).reset(observation)  # as saved: loads
+    stored = json.loads((folder / "config.json").read_text())
+    (folder / "config.json").write_text(json.dumps({**stored, "film": "none"}))
+    with pytest.raises(RuntimeError, match="film"):
+        LeRobotCheckpointPolicy(folder).reset(observation)

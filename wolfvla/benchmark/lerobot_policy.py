@@ -105,7 +105,9 @@ class LeRobotCheckpointPolicy:
         if self.threads:
             torch.set_num_threads(self.threads)
         config = load_config(self.path, self.overrides)
-        policy = get_policy_class(config.type).from_pretrained(self.path, config=config)
+        # strict: LeRobot's default loads what matches and leaves the rest at random init, so a
+        # config that no longer describes its weights would be examined as another network
+        policy = get_policy_class(config.type).from_pretrained(self.path, config=config, strict=True)
         pre, post = make_pre_post_processors(config, pretrained_path=str(self.path),
                                              preprocessor_overrides={"device_processor": {"device": "cpu"}})
         state = config.robot_state_feature.shape[0] if config.robot_state_feature else None

@@ -32,7 +32,8 @@ def _mlp_boxes(policy, trained: str) -> dict:
     numbers = "\n+ tag numbers" if c.numeric_tags else ""
     return {"adapter": (2.7, 1.5, summary, trained if policy.summary is not None else "white"),
             "proprio": (2.7, 0.0, f"conditioning:\n{state}{numbers}", "white"),
-            "dit": (4.05, 0.8, f"D_act: flow MLP\n{c.mlp_layers} x {c.mlp_width}, FiLM\n"
+            "dit": (4.05, 0.8, f"D_act: flow MLP\n{c.mlp_layers} x {c.mlp_width}"
+                               f"{'' if c.film == 'none' else ', FiLM(' + c.film + ')'}\n"
                                f"{'gated VL, ' if c.vl_path == 'gated' else ''}{_count(policy.head)}", trained)}
 
 

@@ -14,7 +14,6 @@ The variants are seeded by (row, variant), so the same cache comes out of every 
 from __future__ import annotations
 
 import json
-import multiprocessing
 import shutil
 from pathlib import Path
 
@@ -75,9 +74,8 @@ def build_augmented_features(dataset: Path | str, vision_folder: Path | str, var
                              workers: int = 2, progress: bool = True) -> np.ndarray:
     """[rows, variants, 1280] float16 beside the vision cache at ``vision_folder`` (its
     rows, its episode order), built once into a ``.partial`` folder and renamed."""
-    from tqdm import tqdm
-
     from wolfvla.dataset.frames import episode_videos
+    from wolfvla.policy.vla.cache import run_encoding_jobs
 
     vision_folder = Path(vision_folder)
     final = vision_folder.with_name(augmented_key(vision_folder.name, variants))
@@ -94,16 +92,8 @@ def build_augmented_features(dataset: Path | str, vision_folder: Path | str, var
                     for r in videos.itertuples()]
         jobs = [(str(partial / "features.npy"), episodes[i:i + 4], refresh_every, variants)
                 for i in range(0, len(episodes), 4)]
-        bar = tqdm(total=len(episodes), desc=f"encoding {variants} augmented views (E_vis)", unit="episode",
-                   disable=not progress)
-        if workers > 1:
-            with multiprocessing.get_context("spawn").Pool(workers) as pool:
-                for done in pool.imap_unordered(_encode_augmented, jobs):
-                    bar.update(done)
-        else:
-            for job in jobs:
-                bar.update(_encode_augmented(job))
-        bar.close()
+        run_encoding_jobs(_encode_augmented, jobs, len(episodes), f"encoding {variants} augmented views (E_vis)",
+                          workers, progress)
         (partial / "manifest.json").write_text(json.dumps({"variants": variants, "rows": rows, "version": VERSION}))
         shutil.rmtree(final, ignore_errors=True)
         partial.rename(final)

@@ -140,9 +140,24 @@ def build_feature_cache(dataset: Path | str, refresh_every: int = 3, cache_dir: 
     return FeatureCache.open(vision, language)
 
 
+def run_encoding_jobs(worker, jobs: list, episodes: int, desc: str, workers: int, progress: bool) -> None:
+    """Run E_vis ``jobs`` (each returns how many episodes it encoded) in ``workers`` spawned
+    processes, or here, with a progress bar counting episodes."""
+    from tqdm import tqdm
+
+    bar = tqdm(total=episodes, desc=desc, unit="episode", disable=not progress)
+    if workers > 1:
+        with multiprocessing.get_context("spawn").Pool(workers) as pool:
+            for done in pool.imap_unordered(worker, jobs):
+                bar.update(done)
+    else:
+        for job in jobs:
+            bar.update(worker(job))
+    bar.close()
+
+
 def _build_vision(dataset: Path, final: Path, refresh_every: int, workers: int, progress: bool, batch: int) -> None:
     import torch
-    from tqdm import tqdm
 
     from wolfvla.dataset.frames import episode_videos
     from wolfvla.policy.vla.vision import load_efficientnet_lite0
@@ -159,15 +174,7 @@ def _build_vision(dataset: Path, final: Path, refresh_every: int, workers: int, 
     episodes = [(r.video, float(r.from_timestamp), int(r.length), int(r.fps), int(s))
                 for r, s in zip(videos.itertuples(), starts)]
     jobs = [(str(partial / VISION_FILE), episodes[i:i + 4], refresh_every, batch) for i in range(0, len(episodes), 4)]
-    bar = tqdm(total=len(episodes), desc="encoding frames (E_vis)", unit="episode", disable=not progress)
-    if workers > 1:
-        with multiprocessing.get_context("spawn").Pool(workers) as pool:
-            for done in pool.imap_unordered(_encode_episodes, jobs):
-                bar.update(done)
-    else:
-        for job in jobs:
-            bar.update(_encode_episodes(job))
-    bar.close()
+    run_encoding_jobs(_encode_episodes, jobs, len(episodes), "encoding frames (E_vis)", workers, progress)
     np.savez(partial / INDEX_FILE, episodes=videos["episode_index"].to_numpy(), starts=starts)
     (partial / MANIFEST).write_text(json.dumps({"dataset": str(dataset), "key": final.name,
                                                 "refresh_every": refresh_every, "rows": int(sum(rows))}, indent=1))

@@ -6,7 +6,7 @@ PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2) and one of two action experts
 
 - ``expert="mlp"`` (the CPU default): a flow-matching MLP over the whole chunk,
   conditioned on a small vector (the state, the tags' numbers, a narrow
-  vision-language summary) through FiLM in every layer. It trains at thousands of
+  vision-language summary) concatenated to its input. It trains at thousands of
   samples per second on one core (``benchmarks/vla_speed.py``), which is what the
   feedback law needs (``benchmarks/results/vla_probe.md``);
 - ``expert="dit"``: GR00T's layout (a VL adapter, a DiT cross-attending to the VL
@@ -30,6 +30,7 @@ EXPERTS = ("mlp", "dit")
 HEADS = ("flow", "regression")
 STATE_ENCODINGS = ("raw", "clone")
 VL_PATHS = ("none", "wide", "narrow", "gated")
+FILMS = ("time+condition", "time", "none")
 STATE_CONDITIONING = ("token", "token+adaln")
 TIME_SCHEDULES = ("beta", "uniform")
 
@@ -58,6 +59,10 @@ class WolfVLAConfig(PreTrainedConfig):
     and presence flags beside their Fourier features (a value between training distances
     needs the plain value to interpolate; the probe's 20/20 row). The DiT reads them as
     four tokens, the MLP as part of its conditioning vector.
+    film (mlp): what modulates every layer (one shared FiLM) beside the concatenated inputs:
+    ``none`` (the default: the plain MLP over [noisy chunk, time, conditioning], the
+    prototype's), ``time`` (the flow time alone) or ``time+condition`` (the state and the
+    numbers too; on the probe it fell more: ``benchmarks/results/vla_probe.md``).
     state_encoding (mlp): ``raw`` (the normalised state as observed) or ``clone`` (the
     clone's hand-made features: base-frame height, roll, pitch, joints, velocities and the
     goal offset parsed from the tags; the probe's control rung; full state only).
@@ -89,9 +94,10 @@ class WolfVLAConfig(PreTrainedConfig):
 
     expert: str = "mlp"
 
-    # the fast head (expert=mlp): conditioning vector, FiLM MLP over the whole chunk
+    # the fast head (expert=mlp): a conditioning vector, a flow MLP over the whole chunk
     mlp_width: int = 512
     mlp_layers: int = 3
+    film: str = "none"
     state_encoding: str = "raw"
     vl_path: str = "gated"
     vl_width: int = 8
@@ -142,7 +148,8 @@ class WolfVLAConfig(PreTrainedConfig):
     def __post_init__(self):
         super().__post_init__()
         for name, value, allowed in (("expert", self.expert, EXPERTS), ("state_encoding", self.state_encoding,
-                                      STATE_ENCODINGS), ("vl_path", self.vl_path, VL_PATHS)):
+                                      STATE_ENCODINGS), ("vl_path", self.vl_path, VL_PATHS),
+                                     ("film", self.film, FILMS)):
             if value not in allowed:
                 raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
         if self.optimizer_lr is None:

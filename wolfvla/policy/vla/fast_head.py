@@ -17,11 +17,13 @@ of the probe; ``benchmarks/results/vla_probe.md``). The head reads
   ``gated`` (the narrow summary added to every layer through a tanh gate that starts
   at zero, is penalised, and stays shut while the state path learns first).
 
-Every layer is FiLM-modulated by [flow-time embedding, conditioning] (Diffusion Policy's
-FiLM) through one modulation shared by all layers (FLOWER's global AdaLN: a third of
-the cost of one per layer, which on one core is the difference between ~3k and ~5k
-samples/s), zero-initialised so the net starts as a plain MLP over [noisy chunk, time,
-conditioning], the prototype that walked.
+By default the conditioning enters by concatenation at the input only (``film="none"``:
+the plain MLP over [noisy chunk, time, conditioning], the prototype that walked: 20/20 on
+the probe). ``film`` can add one FiLM modulation shared by every layer (FLOWER's global
+AdaLN; Diffusion Policy's FiLM), from the flow time or from [time, conditioning],
+zero-initialised; the latter let the state reshape every layer and the head fitted the
+training episodes instead of the feedback law (5/20, 9 falls;
+``benchmarks/results/vla_probe.md``).
 """
 
 from __future__ import annotations
@@ -89,16 +91,18 @@ class FlowMLP(nn.Module):
     """Velocity (or, for the regression head, the actions) [B, H, A] of a noisy chunk."""
 
     def __init__(self, action_dim: int, horizon: int, condition_dim: int, summary_dim: int, width: int,
-                 layers: int, gated: bool):
+                 layers: int, gated: bool, film: str = "time+condition"):
         super().__init__()
-        self.horizon, self.action_dim, self.gated = horizon, action_dim, gated
+        self.horizon, self.action_dim, self.gated, self.film_mode = horizon, action_dim, gated, film
         concat = 0 if gated else summary_dim
-        film_in = TIME_DIM + condition_dim + concat
-        sizes = [horizon * action_dim + film_in] + [width] * layers
+        inputs = TIME_DIM + condition_dim + concat
+        sizes = [horizon * action_dim + inputs] + [width] * layers
         self.linears = nn.ModuleList(nn.Linear(a, b) for a, b in zip(sizes[:-1], sizes[1:]))
-        self.film = nn.Linear(film_in, 2 * width)  # global: one scale and shift for every layer
-        nn.init.zeros_(self.film.weight)
-        nn.init.zeros_(self.film.bias)
+        # global: one scale and shift for every layer, from the time alone or time and conditioning
+        self.film = None if film == "none" else nn.Linear(TIME_DIM if film == "time" else inputs, 2 * width)
+        if self.film is not None:
+            nn.init.zeros_(self.film.weight)
+            nn.init.zeros_(self.film.bias)
         if gated and summary_dim:
             self.summary_in = nn.ModuleList(nn.Linear(summary_dim, width) for _ in range(layers))
             self.gates = nn.Parameter(torch.zeros(layers))
@@ -115,14 +119,18 @@ class FlowMLP(nn.Module):
         pieces = [sinusoidal(tau, TIME_DIM), condition]
         if summary is not None and not self.gated:
             pieces.append(summary)
-        film_in = torch.cat(pieces, dim=-1)
-        h = torch.cat([noisy.reshape(b, -1), film_in], dim=-1)
+        inputs = torch.cat(pieces, dim=-1)
+        h = torch.cat([noisy.reshape(b, -1), inputs], dim=-1)
         gates = self.gate_values() if (self.summary_in is not None and summary is not None and summary_open) \
             else None
-        scale, shift = self.film(film_in).chunk(2, dim=-1)
-        scale = 1 + scale
+        scale = shift = None
+        if self.film is not None:
+            scale, shift = self.film(pieces[0] if self.film_mode == "time" else inputs).chunk(2, dim=-1)
+            scale = 1 + scale
         for i, linear in enumerate(self.linears):
-            h = linear(h) * scale + shift
+            h = linear(h)
+            if scale is not None:
+                h = h * scale + shift
             if gates is not None:
                 h = h + gates[i] * self.summary_in[i](summary)
             h = torch.relu(h)

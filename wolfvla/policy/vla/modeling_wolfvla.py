@@ -135,7 +135,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
                                                  len(config.frame_offsets), LANGUAGE_DIM, config.vl_width,
                                                  config.vl_dropout)
         self.head = FlowMLP(action_dim, config.chunk_size, condition, self.summary.dim if self.summary else 0,
-                            config.mlp_width, config.mlp_layers, gated=config.vl_path == "gated")
+                            config.mlp_width, config.mlp_layers, gated=config.vl_path == "gated", film=config.film)
 
     def set_numeric_statistics(self, mean: np.ndarray, std: np.ndarray) -> None:
         """Training's statistics of the flattened tag-number features (saved with the weights)."""

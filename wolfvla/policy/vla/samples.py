@@ -134,6 +134,8 @@ class CachedSamples:
         if config.numeric_tags:
             from wolfvla.policy.vla.modeling_wolfvla import numeric_tag_tokens
             self.numeric = numeric_tag_tokens(list(cache.texts), config.numeric_tag_frequencies)  # per text row
+        self.language_states = torch.from_numpy(np.asarray(cache.language_states))
+        self.language_mask = torch.from_numpy(np.asarray(cache.language_mask))
         self.pooled = pooled_vision(cache) if config.expert == "mlp" and config.uses_images else None
         if self.pooled is not None and augmented is not None:  # [rows, 1 + V, 1280]: the clean view first
             self.pooled = torch.cat([self.pooled[:, None], torch.from_numpy(np.asarray(augmented)).float()], dim=1)
@@ -172,8 +174,9 @@ class CachedSamples:
         out = {schema.STATE_KEY: self.state[i], schema.ACTION_KEY: self.action[steps],
                "action_is_pad": torch.from_numpy(pad)}
         if self.config.expert == "dit" or self.config.vl_path != "none":
-            out[LANGUAGE_STATES] = torch.from_numpy(self.cache.language_states[text]).float()
-            out[LANGUAGE_MASK] = torch.from_numpy(self.cache.language_mask[text])
+            rows = torch.from_numpy(text)  # torch gathers and widens float16 ~10x faster than numpy
+            out[LANGUAGE_STATES] = self.language_states[rows].float()
+            out[LANGUAGE_MASK] = self.language_mask[rows]
         if self.config.uses_images and (self.config.expert == "dit" or self.config.vl_path != "none"):
             m = self.cache.refresh_every
             refresh = self.frame[i] - self.frame[i] % m
