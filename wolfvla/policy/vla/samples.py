@@ -138,7 +138,7 @@ class CachedSamples:
         self.language_mask = torch.from_numpy(np.asarray(cache.language_mask))
         self.pooled = pooled_vision(cache) if config.expert == "mlp" and config.uses_images else None
         if self.pooled is not None and augmented is not None:  # [rows, 1 + V, 1280]: the clean view first
-            self.pooled = torch.cat([self.pooled[:, None], torch.from_numpy(np.asarray(augmented)).float()], dim=1)
+            self.pooled = torch.cat([self.pooled[:, None], torch.from_numpy(np.array(augmented, dtype=np.float32))], dim=1)
         self.episodes = int(len(table))
 
     def normalise(self, stats: dict) -> None:
