@@ -71,14 +71,13 @@ def closed_loop(expert: str, repeats: int) -> dict:
 def training(expert: str, dataset: Path, repeats: int, uncached: bool) -> dict:
     from wolfvla.policy.vla.cache import build_feature_cache
     from wolfvla.policy.vla.modeling_wolfvla import WolfVLAPolicy
-    from wolfvla.policy.vla.samples import CachedSamples, plan_phrasings
-    from wolfvla.policy.vla.train import BATCH_SIZES, build_optimizer, make_config
+    from wolfvla.policy.vla.samples import CachedSamples
+    from wolfvla.policy.vla.train import BATCH_SIZES, build_optimizer, make_config, training_phrasings
     from wolfvla.dataset.writer import read_episodes_table
 
     config = make_config(dataset, expert=expert)
     table = read_episodes_table(dataset)
-    phrasings = plan_phrasings(table, config.instruction_phrasings) \
-        if expert == "mlp" and config.instruction_resampling else None
+    phrasings = training_phrasings(table, config)
     texts = set(table["instruction"]) | {t for group in (phrasings or {}).values() for t in group}
     cache = build_feature_cache(dataset, config.vl_refresh_every, progress=True, texts=sorted(texts))
     unit = {"observation.state": {"mean": torch.zeros(63), "std": torch.ones(63)},

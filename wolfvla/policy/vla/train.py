@@ -63,6 +63,16 @@ TRAINING_INSTRUCTIONS = ("tagged", "stripped", "empty")
 BATCH_SIZES = {"dit": 32, "mlp": 256}
 
 
+def training_phrasings(episodes, config, instruction: str = "tagged") -> dict[int, list[str]] | None:
+    """The phrasings each episode's samples draw from (``instruction_resampling`` of a fast
+    head that reads language), as the run's instruction mode alters them; None: its own."""
+    from wolfvla.policy.vla.samples import plan_phrasings
+
+    if not (config.expert == "mlp" and config.instruction_resampling and config.vl_path != "none"):
+        return None
+    return plan_phrasings(episodes, config.instruction_phrasings, lambda text: training_text(text, instruction))
+
+
 def batch_size_for(settings: TrainSettings, config) -> int:
     return settings.batch_size or BATCH_SIZES[config.expert]
 
@@ -126,7 +136,7 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     from wolfvla.policy.vla.cache import DEFAULT_DIR, build_feature_cache
     from wolfvla.policy.vla.modeling_wolfvla import WolfVLAPolicy
     from wolfvla.policy.vla.processor_wolfvla import make_wolfvla_pre_post_processors, training_statistics
-    from wolfvla.policy.vla.samples import CachedSamples, plan_phrasings, select_episodes
+    from wolfvla.policy.vla.samples import CachedSamples, select_episodes
 
     dataset, out = Path(dataset), Path(out)
     overrides = dict(overrides or {})
@@ -145,10 +155,7 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     config.device = accelerator.device.type
     episodes = select_episodes(read_episodes_table(dataset), settings.nominal_only, settings.plans_per_family,
                                settings.seed)
-    phrasings = None
-    if config.expert == "mlp" and config.instruction_resampling and config.vl_path != "none":
-        phrasings = plan_phrasings(episodes, config.instruction_phrasings,
-                                   lambda text: training_text(text, settings.instruction))
+    phrasings = training_phrasings(episodes, config, settings.instruction)
     episodes = episodes.assign(instruction=[training_text(t, settings.instruction) for t in episodes["instruction"]])
     texts = set(episodes["instruction"]) | {t for group in (phrasings or {}).values() for t in group}
     cache = build_feature_cache(dataset, config.vl_refresh_every, cache_dir or DEFAULT_DIR,
