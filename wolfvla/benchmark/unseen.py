@@ -16,18 +16,19 @@ from pathlib import Path
 
 from wolfvla.files import write_text_atomically
 from wolfvla.scene.parameter_split import TOLERANCE, nearest_distance
+from wolfvla.scene.seeds import training_task_seed
 
 
 def training_parameters(dataset_config) -> dict[str, list[dict]]:
     """Parameters of every training task a dataset config's generation may solve: the
-    first attempt and every retry of every slot (``wolfvla.generate.run_slot``)."""
-    from wolfvla.generate import _seed
+    first attempt and every retry of every slot, seeded as the generator seeds them
+    (``wolfvla.scene.seeds.training_task_seed``)."""
     from wolfvla.scene.tasks import sample_task
 
     out: dict[str, list[dict]] = {}
     for family in dataset_config.families:
         out[family] = [
-            sample_task(family, _seed(dataset_config.seed, family, slot, attempt), "train",
+            sample_task(family, training_task_seed(dataset_config.seed, family, slot, attempt), "train",
                         distractors=0, horizon=dataset_config.horizon).params
             for slot in range(dataset_config.plans_per_family) for attempt in range(dataset_config.max_attempts)
         ]

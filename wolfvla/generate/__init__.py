@@ -20,7 +20,6 @@ never written.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import shutil
@@ -38,6 +37,7 @@ from tqdm import tqdm
 from wolfvla.files import write_text_atomically
 from wolfvla.ocp.skills import SKILLS
 from wolfvla.ocp.synthesize import ocp_fingerprint
+from wolfvla.scene.seeds import derive_seed, training_task_seed
 
 STAGING_SUFFIX = ".staging"
 
@@ -108,11 +108,6 @@ DEFAULT_NOISE = {
 class Chunk:
     family: str
     slots: tuple[int, ...]
-
-
-def _seed(*parts) -> int:
-    text = "/".join(str(p) for p in parts)
-    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little")
 
 
 def chunks(config: DatasetConfig) -> list[Chunk]:
@@ -188,7 +183,7 @@ def run_slot(config: DatasetConfig, staging: Staging, family: str, slot: int, pr
         if attempt == 0:
             seed, task = family_tasks(config, family)[slot]
         else:
-            seed = _seed(config.seed, family, slot, attempt)
+            seed = training_task_seed(config.seed, family, slot, attempt)
             task = sample_task(family, seed, "train", distractors=config.distractors, horizon=config.horizon)
         start = time.perf_counter()
         traj = synthesize(task.skill(), seed=seed, warm_start=previous)
@@ -206,7 +201,7 @@ def run_slot(config: DatasetConfig, staging: Staging, family: str, slot: int, pr
             noise = 0.0 if r == 0 else float(config.noise[family])
             start = time.perf_counter()
             episode = execute(traj, robot, ExecutionConfig(render=True, target_noise=noise,
-                                                           noise_seed=_seed(seed, "noise", r)))
+                                                           noise_seed=derive_seed(seed, "noise", r)))
             elapsed = time.perf_counter() - start
             render = episode.frames / episode.report["render_fps"] if episode.report["render_fps"] else 0.0
             timing["render_s"] += render
@@ -226,7 +221,7 @@ def run_slot(config: DatasetConfig, staging: Staging, family: str, slot: int, pr
         nominal = rollouts[0][2].report
         for r, noise, episode in rollouts:
             key = f"{family}-{slot:06d}-{r:02d}"
-            text = instruct(task, _seed(seed, "instruction", r), config.paraphrase_rate)
+            text = instruct(task, derive_seed(seed, "instruction", r), config.paraphrase_rate)
             meta = _episode_meta(task, traj, seed, slot, r, noise, episode, nominal, text)
             staging.write_episode(key, {"state": episode.state, "action": episode.action,
                                         "images": episode.images}, meta)
@@ -277,7 +272,7 @@ def _family_tasks(config_json: str, family: str) -> list[tuple[int, object]]:
     config = DatasetConfig(**{**json.loads(config_json), "families": tuple(json.loads(config_json)["families"])})
     tasks = []
     for slot in range(config.plans_per_family):
-        seed = _seed(config.seed, family, slot, 0)
+        seed = training_task_seed(config.seed, family, slot, 0)
         task = sample_task(family, seed, "train", distractors=config.distractors, horizon=config.horizon)
         phases, _ = task.skill().plan()
         key = (str(footstep_signature(phases)), json.dumps(task.params, sort_keys=True))
