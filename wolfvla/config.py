@@ -9,9 +9,13 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 from wolfvla.generate import DatasetConfig
 from wolfvla.policy.clone.configuration_clone import CloneConfig
+
+if TYPE_CHECKING:
+    from wolfvla.policy.vla.train import TrainSettings
 
 
 @dataclass(frozen=True)
@@ -48,6 +52,20 @@ class VLAPreset:
     log_every: int = 50
     overrides: tuple[tuple[str, object], ...] = ()
     validation_families: tuple[str, ...] | None = None
+
+    def training(self, steps: int | None = None, save_every: int | None = None, overrides: dict | None = None,
+                 **switches) -> tuple[TrainSettings, dict]:
+        """A WOLF-VLA run on this preset, the one place runs are put together (``wolfvla
+        train``, the main job, every ablation variant): TrainSettings with the preset's
+        steps and periods unless given, ``switches`` its other fields (seed, state, image,
+        instruction...); and the WolfVLAConfig overrides, ``overrides`` (``--set``) over
+        the preset's."""
+        from wolfvla.policy.vla.train import TrainSettings
+
+        settings = TrainSettings(steps=self.steps if steps is None else steps,
+                                 save_every=self.save_every if save_every is None else save_every,
+                                 log_every=self.log_every, **switches)
+        return settings, {**dict(self.overrides), **(overrides or {})}
 
 
 @dataclass(frozen=True)
@@ -94,6 +112,12 @@ class AblationPreset:
     families: tuple[str, ...] | None = None
     horizons: tuple[str, ...] | None = None
     episodes: int | None = None
+
+    def vla(self, steps: int) -> VLAPreset:
+        """A variant's run of ``steps`` steps: four checkpoints, a log row every tenth of the
+        run (at most 50 steps apart), the study's shared overrides."""
+        return VLAPreset(steps=steps, save_every=max(1, steps // 4), log_every=max(1, min(50, steps // 10)),
+                         overrides=self.overrides)
 
 
 TINY_BASELINES = BaselinePreset(

@@ -149,16 +149,15 @@ def run_vla_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: 
     from wolfvla.benchmark.protocol import evaluate, get_benchmark
     from wolfvla.benchmark.selection import select_checkpoint
     from wolfvla.benchmark.unseen import dataset_parameters
-    from wolfvla.policy.vla.train import TrainSettings, train_vla
+    from wolfvla.policy.vla.train import train_vla
     from wolfvla.task.references import DEFAULT_DIR
 
     run, references = out_dir / "vla", references_dir or DEFAULT_DIR
-    settings = TrainSettings(steps=preset.vla.steps, save_every=preset.vla.save_every,
-                             log_every=preset.vla.log_every, cache_workers=workers)
+    settings, overrides = preset.vla.training(cache_workers=workers)
     started = time.perf_counter()
     for stale in (run, out_dir / "eval" / "wolfvla"):  # a retrained policy must not inherit old episodes
         shutil.rmtree(stale, ignore_errors=True)
-    train_vla(dataset, run, settings, dict(preset.vla.overrides), cache_dir=out_dir / "cache")
+    train_vla(dataset, run, settings, overrides, cache_dir=out_dir / "cache")
     trained = time.perf_counter()
     selection = select_checkpoint(run, preset.benchmark, workers=workers, references_dir=references,
                                   families=preset.vla.validation_families)
@@ -197,6 +196,19 @@ def run_studies_stage(preset: Preset, out_dir: Path, references_dir: Path | None
     return {"ablations": {name: {k: r[k] for k in ("success", "fell", "episodes", "wall_s")}
                           for name, r in variants.items()},
             "robustness": {policy: {s: r[s]["success"] for s in r} for policy, r in pushed.items()}}
+
+
+EXPERT_MIN_SUCCESS, STAND_MAX_SUCCESS = 98.0, 2.0  # [%] on the preset's protocol
+
+
+def main_job_passed(report: dict) -> bool:
+    """The main job's own checks: RH5 stands, the OCP motion is accepted, the dataset is
+    valid, and the benchmark tells apart a policy that walks from one that only stands
+    (the expert succeeds, the standing policy fails)."""
+    benchmark = report["benchmark"]
+    return (not report["stand"]["fell"] and report["ocp"]["accepted"] and report["dataset"]["valid"]
+            and benchmark["expert"]["success"] >= EXPERT_MIN_SUCCESS
+            and benchmark["stand"]["success"] <= STAND_MAX_SUCCESS)
 
 
 def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",

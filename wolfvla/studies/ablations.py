@@ -93,15 +93,10 @@ def read_record(folder: Path | str) -> dict | None:
 
 
 # -- training within a budget ---------------------------------------------------------------
-def _train_settings(variant: Variant, preset: AblationPreset, steps: int, seed: int):
-    from wolfvla.policy.vla.train import TrainSettings
-
-    return TrainSettings(steps=steps, batch_size=preset.batch_size, seed=seed, save_every=max(1, steps // 4),
-                         log_every=max(1, min(50, steps // 10)), **variant.train)
-
-
-def _overrides(variant: Variant, preset: AblationPreset) -> dict:
-    return {**dict(preset.overrides), **variant.config}
+def _training(variant: Variant, preset: AblationPreset, steps: int, seed: int):
+    """The variant's TrainSettings and WolfVLAConfig overrides for a run of ``steps``."""
+    return preset.vla(steps).training(overrides=variant.config, batch_size=preset.batch_size, seed=seed,
+                                      **variant.train)
 
 
 def seconds_per_step(dataset: Path, variant: Variant, preset: AblationPreset, folder: Path, cache_dir,
@@ -111,9 +106,9 @@ def seconds_per_step(dataset: Path, variant: Variant, preset: AblationPreset, fo
     from wolfvla.policy.vla.train import read_log, train_vla
 
     shutil.rmtree(folder, ignore_errors=True)
-    settings = replace(_train_settings(variant, preset, CALIBRATION_STEPS, seed), save_every=CALIBRATION_STEPS,
-                       log_every=CALIBRATION_SKIP)
-    train_vla(dataset, folder, settings, _overrides(variant, preset), progress=False, cache_dir=cache_dir)
+    settings, overrides = _training(variant, preset, CALIBRATION_STEPS, seed)
+    settings = replace(settings, save_every=CALIBRATION_STEPS, log_every=CALIBRATION_SKIP)
+    train_vla(dataset, folder, settings, overrides, progress=False, cache_dir=cache_dir)
     rows = read_log(folder)
     shutil.rmtree(folder, ignore_errors=True)
     first, last = rows[0], rows[-1]
@@ -150,8 +145,8 @@ def train_variant(dataset: Path, variant: Variant, preset: AblationPreset, folde
     last = run / "checkpoints" / "last"
     if not (last.exists() and int(last.resolve().name) >= plan["steps"]):  # else trained already (reused)
         started = time.perf_counter()
-        train_vla(dataset, run, _train_settings(variant, preset, plan["steps"], seed), _overrides(variant, preset),
-                  resume=last.exists(), progress=progress, cache_dir=cache_dir)
+        train_vla(dataset, run, *_training(variant, preset, plan["steps"], seed), resume=last.exists(),
+                  progress=progress, cache_dir=cache_dir)
         plan = {**plan, "train_call_wall_s": round(time.perf_counter() - started, 1)}
         write_text_atomically(folder / PLAN, json.dumps(plan, indent=1))
     return {**plan, "train_steps_wall_s": round(read_log(run)[-1]["elapsed_s"], 1)}
