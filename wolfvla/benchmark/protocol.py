@@ -50,8 +50,10 @@ class BenchmarkConfig:
     """families x horizons x distractor settings x episodes rollouts, and the settings
     every episode runs under (all recorded with the results).
 
-    preset: the protocol whose reference set fixes the delta-ROM normaliser and whose
-        dataset preset's training tasks the unseen-distance is measured against.
+    normaliser_preset: the benchmark preset (``BENCHMARK_PRESETS``) whose whole reference
+        set fixes the delta-ROM normaliser.
+    dataset_preset: the dataset preset (``wolfvla.config.PRESETS``) whose training tasks
+        each episode's unseen distance is measured against, when no dataset is given.
     instruction: tagged (default), paraphrased (held-out paraphrases), stripped (no
         spatial tags) or empty (no language): the paper's language ablations.
     image: on, or off (a black frame; the key stays so every policy keeps its inputs).
@@ -66,7 +68,8 @@ class BenchmarkConfig:
         episodes with other draws, to measure how much a success rate owes to them.
     """
 
-    preset: str = "paper"
+    normaliser_preset: str = "paper"
+    dataset_preset: str = "paper"
     families: tuple[str, ...] = tuple(SKILLS)
     horizons: tuple[str, ...] = HORIZONS
     distractors: tuple[bool, ...] = (False, True)
@@ -107,9 +110,10 @@ class BenchmarkConfig:
 
 
 BENCHMARK_PRESETS = {
-    "tiny": BenchmarkConfig(preset="tiny", horizons=("S",), episodes=1),  # 14 episodes
-    "small": BenchmarkConfig(preset="small", episodes=5),  # 210 episodes
-    "paper": BenchmarkConfig(preset="paper"),  # 840 episodes, the paper's protocol
+    # 14, 210 and 840 episodes (the paper's protocol)
+    "tiny": BenchmarkConfig(normaliser_preset="tiny", dataset_preset="tiny", horizons=("S",), episodes=1),
+    "small": BenchmarkConfig(normaliser_preset="small", dataset_preset="small", episodes=5),
+    "paper": BenchmarkConfig(normaliser_preset="paper", dataset_preset="paper"),
 }
 
 
@@ -191,15 +195,15 @@ def solve_references(specs: list[EpisodeSpec], cache: ReferenceCache, workers: i
 
 def reference_normaliser(config: BenchmarkConfig, cache: ReferenceCache, workers: int = 1,
                          progress: bool = True) -> dict:
-    """max_t' mu_R(t', m) over the reference set of ``config.preset`` (every family,
+    """max_t' mu_R(t', m) over the reference set of ``config.normaliser_preset`` (every family,
     horizon and index), computed once and stored with the references."""
     from wolfvla.robot import RobotModel
     from wolfvla.ocp.feasibility import terrain_from_dict
     from wolfvla.ocp.synthesize import ocp_fingerprint
 
-    preset = get_benchmark(config.preset)
+    preset = get_benchmark(config.normaliser_preset)
     specs = episode_specs(replace(preset, distractors=(False,)))
-    identity = {"preset": preset.preset, "seed": preset.seed, "episodes": preset.episodes,
+    identity = {"preset": preset.normaliser_preset, "seed": preset.seed, "episodes": preset.episodes,
                 "horizons": list(preset.horizons), "ocp": ocp_fingerprint()}
     name = hashlib.sha1(json.dumps(identity, sort_keys=True).encode()).hexdigest()[:12]
     path = cache.root / f"rom-normaliser-{name}.json" if cache.root is not None else None
@@ -288,6 +292,9 @@ def _read_done(out: Path, identity: dict) -> list[dict]:
     if not protocol_file.exists():
         return []
     stored = json.loads(protocol_file.read_text())
+    if "preset" in stored.get("protocol", {}):  # written before the preset was split in two: one name for both
+        preset = stored["protocol"].pop("preset")
+        stored["protocol"] = {"normaliser_preset": preset, "dataset_preset": preset, **stored["protocol"]}
     if stored != identity:
         raise ValueError(f"{out} holds results of another protocol or policy; use another --out")
     return read_json_lines(episodes_file)  # an episode whose line a kill cut short runs again
@@ -314,7 +321,7 @@ def evaluate(policy, config: BenchmarkConfig, out: Path | str, references_dir: P
     if training is None:
         from wolfvla.config import get_preset
 
-        training = cached_training_parameters(get_preset(config.preset).dataset, references.root)
+        training = cached_training_parameters(get_preset(config.dataset_preset).dataset, references.root)
     normaliser = reference_normaliser(config, references, workers, progress)
     specs = episode_specs(config)
     finished = {r["key"] for r in done}
