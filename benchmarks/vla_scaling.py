@@ -44,7 +44,7 @@ def main() -> None:
     parser.add_argument("--checkpoints", type=int, default=4, help="checkpoints per run to validate")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--references", default="data/benchmark/references")
-    parser.add_argument("--out", default="data/runs/small/scaling")
+    parser.add_argument("--out", help="default: the preset's scaling/ folder of wolfvla.results_layout")
     args = parser.parse_args()
 
     from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
@@ -54,7 +54,10 @@ def main() -> None:
     from wolfvla.dataset.writer import read_episodes_table
     from wolfvla.policy.vla.train import TrainSettings, train_vla
 
-    dataset, out = Path(args.dataset), Path(args.out)
+    from wolfvla.results_layout import RunsLayout
+
+    dataset = Path(args.dataset)
+    out = Path(args.out) if args.out else RunsLayout.for_preset(args.preset).scaling
     available = read_episodes_table(dataset).groupby("family")["plan_id"].nunique().min()
     protocol = replace(get_benchmark(args.preset), horizons=tuple(args.horizons))
     if args.families:

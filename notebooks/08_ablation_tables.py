@@ -42,7 +42,6 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Image, Markdown, display
 
-import wolfvla
 from wolfvla.config import get_preset, smoke_mode
 from wolfvla.reports.notebook import setup_notebook
 from wolfvla.results_layout import RunsLayout
@@ -50,7 +49,7 @@ from wolfvla.results_layout import RunsLayout
 SMOKE = smoke_mode()
 setup_notebook()
 PRESET = "tiny" if SMOKE else "small"
-layout = RunsLayout.for_preset(PRESET, Path(wolfvla.__file__).resolve().parents[1] / "data" / "runs")
+layout = RunsLayout.for_preset(PRESET)
 print(layout.root, "exists" if layout.root.is_dir() else "missing")
 
 # %% [markdown]

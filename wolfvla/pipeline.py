@@ -21,13 +21,12 @@ from tqdm import tqdm
 
 from wolfvla.config import Preset
 from wolfvla.reports.figures import standing_figure
+from wolfvla.results_layout import RunsLayout, project_root
 from wolfvla.robot import RobotModel
 from wolfvla.sim.render import ChaseCamera, EgoCamera
 from wolfvla.sim.standing import stand
 from wolfvla.sim.video import write_mp4
 from wolfvla.sim.world import World
-
-REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
 def run_stand_stage(preset: Preset, figures_dir: Path) -> dict:
@@ -102,7 +101,8 @@ def run_dataset_stage(preset: Preset, out_dir: Path, workers: int) -> dict:
 
 def _relative(path: Path) -> str:
     path = Path(path).resolve()
-    return str(path.relative_to(REPO_ROOT) if path.is_relative_to(REPO_ROOT) else path)
+    root = project_root()
+    return str(path.relative_to(root) if path.is_relative_to(root) else path)
 
 
 def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: Path | None,
@@ -176,7 +176,6 @@ def run_studies_stage(preset: Preset, out_dir: Path, references_dir: Path | None
     import shutil
 
     from wolfvla.benchmark.protocol import get_benchmark
-    from wolfvla.results_layout import RunsLayout
     from wolfvla.studies.ablations import VARIANTS, run_ablations
     from wolfvla.studies.robustness import DEFAULT_POLICIES, run_robustness, write_robustness_tables
     from wolfvla.task.pushes import PushConfig
@@ -211,13 +210,15 @@ def main_job_passed(report: dict) -> bool:
             and benchmark["stand"]["success"] <= STAND_MAX_SUCCESS)
 
 
-def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
+def run_main_job(preset: Preset, figures_dir: Path | None = None,
                  out_dir: Path | None = None, workers: int | None = None,
                  references_dir: Path | None = None) -> dict:
+    """Every stage on ``preset``; results under the preset's folder of ``results_layout``
+    and figures under the project's ``figures/`` unless given."""
     from wolfvla.reports.dataset_figures import dataset_snapshots
 
-    figures_dir = Path(figures_dir)
-    out_dir = Path(out_dir) if out_dir is not None else REPO_ROOT / "data" / "runs" / preset.name
+    figures_dir = Path(figures_dir) if figures_dir is not None else project_root() / "figures"
+    out_dir = Path(out_dir) if out_dir is not None else RunsLayout.for_preset(preset.name).root
     workers = workers or min(2, os.cpu_count() or 1)
     report = {"preset": preset.name}
     report["stand"] = run_stand_stage(preset, figures_dir)
@@ -229,7 +230,6 @@ def run_main_job(preset: Preset, figures_dir: Path = REPO_ROOT / "figures",
     report["benchmark"]["wolfvla"] = run_vla_stage(preset, out_dir / "dataset", out_dir, references_dir, workers)
     report["studies"] = run_studies_stage(preset, out_dir, references_dir, workers)
     from wolfvla.reports.paper import regenerate
-    from wolfvla.results_layout import RunsLayout
 
     paper = regenerate(RunsLayout(out_dir), out_dir / "paper", preset.name)
     report["paper"] = {"out": _relative(out_dir / "paper"), "written": len(paper.written),

@@ -10,6 +10,8 @@ from pathlib import Path
 from wolfvla.cli.validators import UsageError, at_least_one, parse_settings, reported_as_usage, require_out_folder
 from wolfvla.config import PRESETS
 
+RUNS_HELP = "the results root (default: data/runs of the checkout you work in; wolfvla.results_layout)"
+
 
 # -- run --------------------------------------------------------------------------------------
 def add_run(sub) -> None:
@@ -41,7 +43,7 @@ def add_ablate(sub) -> None:
     ablate.add_argument("--variants", nargs="+", metavar="NAME",
                         help=f"default: the preset's (tiny: the paper's five; else all: {', '.join(VARIANTS)})")
     ablate.add_argument("--dataset", metavar="DIR", help="default: the preset's main-job dataset")
-    ablate.add_argument("--runs", default="data/runs", metavar="DIR", help="the results root (data/runs)")
+    ablate.add_argument("--runs", metavar="DIR", help=RUNS_HELP)
     ablate.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/ablations")
     ablate.add_argument("--budget-minutes", type=float, help="training wall-clock per variant (default: the preset's)")
     ablate.add_argument("--steps", type=int, help="train every variant for exactly these steps (no budget)")
@@ -129,7 +131,7 @@ def add_robustness(sub) -> None:
     robust.add_argument("--horizons", nargs="+", choices=["S", "M", "L"])
     robust.add_argument("--dataset", metavar="DIR", help="training tasks for the unseen distance (default: the "
                                                          "preset's main-job dataset)")
-    robust.add_argument("--runs", default="data/runs", metavar="DIR")
+    robust.add_argument("--runs", metavar="DIR", help=RUNS_HELP)
     robust.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/robustness")
     robust.add_argument("--workers", type=int, default=1)
     robust.add_argument("--references", default=None)
@@ -171,7 +173,7 @@ def add_paper(sub) -> None:
                                        "nothing is trained or rolled out. Missing results are named with the "
                                        "command that makes them.")
     paper.add_argument("--preset", default="tiny", choices=sorted(PRESETS))
-    paper.add_argument("--runs", default="data/runs", metavar="DIR", help="the results root (data/runs)")
+    paper.add_argument("--runs", metavar="DIR", help=RUNS_HELP)
     paper.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/paper")
     paper.set_defaults(func=cmd_paper)
 
