@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import pickle
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -241,3 +242,93 @@ def test_paper_bad_input(tmp_path, capsys):
     (tmp_path / "file").write_text("x")
     code = main(["paper", "--preset", "tiny", "--runs", str(tmp_path), "--out", str(tmp_path / "file")])
     _assert_usage_error(code, capsys.readouterr().err, "paper", "not a folder")
+
+
+# -- the learning commands' bad input ----------------------------------------------------------
+def _fake_dataset(folder: Path) -> Path:
+    """Enough of a dataset folder to pass the dataset check (never read)."""
+    (folder / "meta").mkdir(parents=True)
+    (folder / "meta" / "info.json").write_text("{}")
+    return folder
+
+
+@pytest.mark.parametrize("policy", ["wolfvla", "act"])
+def test_train_refuses_zero_counts_and_an_out_it_cannot_write(tmp_path, capsys, policy):
+    dataset = _fake_dataset(tmp_path / "dataset")
+    blocker = tmp_path / "a_file"
+    blocker.write_text("not a folder")
+    before = _listing(tmp_path)
+    train = ["train", "--policy", policy, "--dataset", str(dataset)]
+    for flag in ("--steps", "--save-every", "--batch-size"):
+        code = main([*train, "--out", str(tmp_path / "run"), flag, "0"])
+        _assert_usage_error(code, capsys.readouterr().err, "train", flag, "0")
+    code = main([*train, "--out", str(blocker / "run")])
+    _assert_usage_error(code, capsys.readouterr().err, "train", "--out", str(blocker), "not a folder")
+    code = main([*train, "--out", "/proc/wolfvla-run"])  # root cannot write there
+    _assert_usage_error(code, capsys.readouterr().err, "train", "/proc", "not writable")
+    assert _listing(tmp_path) == before and not Path("/proc/wolfvla-run").exists()
+
+
+def _fake_checkpoint(folder: Path, state_width: int = 63, cut_short: bool = False) -> Path:
+    """A LeRobot checkpoint folder: a config naming its features and real safetensors weights."""
+    import json
+
+    import torch
+    from safetensors.torch import save_file
+
+    folder.mkdir(parents=True)
+    features = {"observation.state": {"type": "STATE", "shape": [state_width]},
+                "observation.images.ego": {"type": "VISUAL", "shape": [3, 64, 64]}}
+    (folder / "config.json").write_text(json.dumps({"type": "wolfvla", "input_features": features}))
+    weights = folder / "model.safetensors"
+    save_file({"w": torch.zeros(64, 64)}, str(weights))
+    if cut_short:
+        weights.write_bytes(weights.read_bytes()[: weights.stat().st_size // 2])
+    return folder
+
+
+def test_evaluate_refuses_cut_short_weights_and_another_state_before_writing(tmp_path, capsys):
+    out = tmp_path / "eval"
+    cut = _fake_checkpoint(tmp_path / "cut", cut_short=True)
+    code = main(["evaluate", "--policy", str(cut), "--out", str(out)])
+    _assert_usage_error(code, capsys.readouterr().err, "evaluate", "model.safetensors", "not readable")
+    full = _fake_checkpoint(tmp_path / "full")
+    code = main(["evaluate", "--policy", str(full), "--state", "proprio", "--out", str(out)])
+    _assert_usage_error(code, capsys.readouterr().err, "evaluate", "--state proprio", "--state full")
+    assert not out.exists()
+
+
+def test_a_checkpoint_is_examined_under_the_observation_it_was_trained_on(tiny_vla, references, tmp_path, capsys):
+    import json
+
+    run = tmp_path / "proprio_blind"
+    code = main(["train", "--dataset", str(tiny_vla["dataset"]), "--out", str(run), "--cache", str(tiny_vla["cache"]),
+                 "--steps", "2", "--save-every", "2", "--state", "proprio", "--image", "off",
+                 "--set", "mlp_width=32", "hidden_dim=32", "num_heads=2", "expert_layers=2"])
+    assert code == 0, capsys.readouterr().err
+    recorded = json.loads((run / "checkpoints" / "last" / "pretrained_model" / "observation.json").read_text())
+    assert (recorded["state"], recorded["image"], recorded["instruction"]) == ("proprio", "off", "tagged")
+    assert recorded["cache"]["vision"] in {p.name for p in tiny_vla["cache"].iterdir()}
+    exam = ["evaluate", "--policy", str(run), "--families", "squat", "--horizons", "S", "--episodes", "1",
+            "--references", str(references.root)]
+    out = tmp_path / "eval"
+    code = main([*exam, "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    protocol = json.loads((out / "protocol.json").read_text())["protocol"]
+    assert (protocol["state"], protocol["image"], protocol["instruction"]) == ("proprio", "off", "tagged")
+    capsys.readouterr()
+    refused = tmp_path / "refused"
+    for flag in (["--state", "full"], ["--image", "on"], ["--instruction", "empty"]):
+        code = main([*exam, *flag, "--out", str(refused)])
+        _assert_usage_error(code, capsys.readouterr().err, "evaluate", " ".join(flag), "--state proprio",
+                            "--image off", "--instruction tagged|paraphrased")
+    code = main([*exam, "--instruction", "paraphrased", "--state", "proprio", "--out", str(refused)])
+    assert code == 0 and json.loads((refused / "protocol.json").read_text())["protocol"]["instruction"] == "paraphrased"
+    capsys.readouterr()
+    cut = tmp_path / "cut"
+    shutil.copytree(run / "checkpoints" / "last" / "pretrained_model", cut)
+    weights = cut / "model.safetensors"
+    weights.write_bytes(weights.read_bytes()[:-100])
+    code = main([*exam, "--policy", str(cut), "--out", str(tmp_path / "cut_eval")])
+    _assert_usage_error(code, capsys.readouterr().err, "evaluate", "model.safetensors")
+    assert not (tmp_path / "cut_eval").exists()

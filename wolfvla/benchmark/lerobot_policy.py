@@ -6,7 +6,9 @@ processors) of any registered type (wolfvla, act, diffusion, ...) are loaded wit
 observation goes in as LeRobot expects it (``observation.state``, images as [0, 1]
 float CHW, ``task``), the action comes out through the postprocessor. The ego camera is
 rendered only when the checkpoint has an image feature. Nothing but the observation is
-handed over: these policies never see the reference.
+handed over: these policies never see the reference. A checkpoint is examined under the
+observation it was trained on (``observation.json`` beside its weights, else read from
+its config's features): flags that ask for another one are refused before any episode.
 """
 
 from __future__ import annotations
@@ -16,7 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
+from wolfvla.policy.observation import Observation
+
 CONFIG, WEIGHTS = "config.json", "model.safetensors"
+# the protocol's instruction modes a checkpoint may be examined under, by its training
+# texts' mode: held-out paraphrases of the tagged texts are the paraphrase test
+EXAMINED_UNDER = {"tagged": ("tagged", "paraphrased"), "stripped": ("stripped",), "empty": ("empty",)}
 
 
 def checkpoint_folder(path: Path | str) -> Path:
@@ -45,6 +52,54 @@ def checkpoint_config(path: Path | str) -> dict:
 
 def checkpoint_type(path: Path | str) -> str:
     return checkpoint_config(path)["type"]
+
+
+def check_weights(path: Path | str) -> Path:
+    """The checkpoint's ``model.safetensors``; ValueError when it is cut short or is not
+    one (its header read and its tensors' extent checked against the file's size)."""
+    import safetensors
+
+    weights = checkpoint_folder(path) / WEIGHTS
+    try:
+        with safetensors.safe_open(str(weights), "pt"):
+            pass
+    except Exception as exc:  # safetensors raises its own SafetensorError, and OSError
+        raise ValueError(f"{weights} is not readable weights ({str(exc).splitlines()[0]})") from None
+    return weights
+
+
+def checkpoint_observation(path: Path | str) -> Observation:
+    """What the checkpoint observes: its ``observation.json``; else what its config's input
+    features say (the state's width, an image input or none), the instruction mode unknown."""
+    from wolfvla.robot.state import STATE_MODES, state_dim
+
+    folder = checkpoint_folder(path)
+    recorded = Observation.load(folder)
+    if recorded is not None:
+        return recorded
+    features = checkpoint_config(folder).get("input_features", {})
+    width = (features.get("observation.state", {}).get("shape") or [None])[0]
+    return Observation(state={state_dim(m): m for m in STATE_MODES}.get(width),
+                       image="on" if any(f.get("type") == "VISUAL" for f in features.values()) else "off",
+                       instruction=None)
+
+
+def observation_protocol(observation: Observation, state: str | None = None, image: str | None = None,
+                         instruction: str | None = None) -> dict:
+    """The protocol's state, image and instruction settings for a checkpoint that observes
+    ``observation``: a setting not given takes the checkpoint's; ValueError in one line
+    naming what the checkpoint expects when a given one differs."""
+    expected = {"state": (observation.state,), "image": (observation.image,),
+                "instruction": EXAMINED_UNDER.get(observation.instruction, (None,))}
+    given = {"state": state, "image": image, "instruction": instruction}
+    conflicts = [f"--{k} {v}" for k, v in given.items() if v is not None and expected[k][0] is not None
+                 and v not in expected[k]]
+    if conflicts:
+        expects = " ".join(f"--{k} {'|'.join(v)}" for k, v in expected.items() if v[0] is not None)
+        raise ValueError(f"{', '.join(conflicts)}: the checkpoint was trained to observe {expects} "
+                         "(leave the flag out to examine it so)")
+    settings = {k: v if v is not None else expected[k][0] for k, v in given.items()}
+    return {k: v for k, v in settings.items() if v is not None}
 
 
 def apply_overrides(config, overrides: dict) -> None:
@@ -92,11 +147,12 @@ class LeRobotCheckpointPolicy:
         self.name = config["type"] + (f"[{settings}]" if settings else "")
         self.threads = threads
         self.needs_images = any(f.get("type") == "VISUAL" for f in config.get("input_features", {}).values())
+        self.observation = checkpoint_observation(self.path)
         self._loaded = None
 
     def __getstate__(self):  # worker processes load the checkpoint themselves
         return {"path": self.path, "name": self.name, "threads": self.threads, "needs_images": self.needs_images,
-                "overrides": self.overrides, "_loaded": None}
+                "overrides": self.overrides, "observation": self.observation, "_loaded": None}
 
     def _load(self):
         import torch

@@ -313,6 +313,10 @@ def evaluate(policy, config: BenchmarkConfig, out: Path | str, references_dir: P
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} exists and is not a folder")
+    if getattr(policy, "observation", None) is not None:  # a checkpoint: examined as it was trained to observe
+        from wolfvla.benchmark.lerobot_policy import observation_protocol
+
+        observation_protocol(policy.observation, config.state, config.image, config.instruction)
     identity = {"policy": policy.name, "protocol": config.to_dict()}
     done = _read_done(out, identity)
     out.mkdir(parents=True, exist_ok=True)

@@ -29,19 +29,22 @@ def run_checkpoints(run: Path | str) -> list[Path]:
 def select_checkpoint(run: Path | str, preset: str = "tiny", episodes: int = 1, horizons: tuple[str, ...] = ("S",),
                       workers: int = 1, references_dir: Path | str | None = None, progress: bool = True,
                       families: tuple[str, ...] | None = None, distractors: tuple[bool, ...] = (False, True)) -> dict:
-    """Evaluate every checkpoint on the validation split; link ``checkpoints/best``; the
-    per-checkpoint success is written to ``validation.json`` beside the checkpoints."""
-    from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
+    """Evaluate every checkpoint on the validation split, under the observation the run was
+    trained on; link ``checkpoints/best``; the per-checkpoint success is written to
+    ``validation.json`` beside the checkpoints."""
+    from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy, checkpoint_observation, observation_protocol
     from wolfvla.benchmark.protocol import evaluate, get_benchmark
     from wolfvla.task.references import DEFAULT_DIR
 
     run = Path(run)
+    checkpoints = run_checkpoints(run)
     config = replace(get_benchmark(preset), split="validation", episodes=episodes, horizons=tuple(horizons),
-                     distractors=tuple(distractors))
+                     distractors=tuple(distractors),
+                     **observation_protocol(checkpoint_observation(checkpoints[-1] / "pretrained_model")))
     if families:
         config = replace(config, families=tuple(families))
     rows = []
-    for checkpoint in run_checkpoints(run):
+    for checkpoint in checkpoints:
         policy = LeRobotCheckpointPolicy(checkpoint / "pretrained_model", threads=1 if workers > 1 else None)
         summary = evaluate(policy, config, run / "validation" / checkpoint.name,
                            references_dir=references_dir or DEFAULT_DIR, progress=progress, workers=workers,

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 
 from wolfvla.cli.validators import (UsageError, at_least_one, parse_settings, reported_as_usage, require_dataset,
-                                    require_out_folder)
+                                    require_writable_out)
 
 
 # -- evaluate ---------------------------------------------------------------------------------
@@ -55,18 +55,19 @@ def add_evaluate(sub) -> None:
 
 
 def _check_evaluate_paths(args) -> None:
-    """UsageError for evaluate's paths before any work: a checkpoint that is missing or
-    does not load, an --out that is an existing file."""
+    """UsageError for evaluate's paths before any work: a checkpoint that is missing, does
+    not load or whose weights are cut short, an --out that is a file or cannot be written."""
     from wolfvla.benchmark.policies import BUILT_IN
 
     if args.policy not in BUILT_IN:
-        from wolfvla.benchmark.lerobot_policy import checkpoint_type
+        from wolfvla.benchmark.lerobot_policy import check_weights, checkpoint_type
 
         if not Path(args.policy).exists():
             raise UsageError(f"--policy {args.policy}: neither a built-in policy ({', '.join(BUILT_IN)}) "
                              "nor a LeRobot checkpoint folder")
         with reported_as_usage(prefix="--policy "):
             checkpoint_type(args.policy)
+            check_weights(args.policy)
     if args.checkpoint:
         checkpoint = Path(args.checkpoint)
         if not checkpoint.is_file():
@@ -77,19 +78,24 @@ def _check_evaluate_paths(args) -> None:
 
             with reported_as_usage(prefix="--checkpoint "):
                 ClonePolicy.load(checkpoint)
-    require_out_folder(args.out)
+    require_writable_out(args.out)
 
 
 def _benchmark_config(args):
-    """The protocol preset with the command line's overrides and ablation switches."""
+    """The protocol preset with the command line's overrides and ablation switches; a
+    LeRobot checkpoint's own observation sets the switches not given (and refuses others)."""
+    from wolfvla.benchmark.lerobot_policy import checkpoint_observation, observation_protocol
+    from wolfvla.benchmark.policies import BUILT_IN
     from wolfvla.benchmark.protocol import get_benchmark
     from wolfvla.task.pushes import PushConfig
     from wolfvla.task.start import NO_PERTURBATION
 
+    observation = {"instruction": args.instruction, "image": args.image, "state": args.state}
+    if args.policy not in BUILT_IN:
+        observation = observation_protocol(checkpoint_observation(args.policy), **observation)
     overrides = {"episodes": args.episodes, "families": tuple(args.families) if args.families else None,
                  "horizons": tuple(args.horizons) if args.horizons else None, "split": args.split,
-                 "instruction": args.instruction, "image": args.image, "state": args.state,
-                 "sampling_seed": args.sampling_seed}
+                 **observation, "sampling_seed": args.sampling_seed}
     if args.push:
         overrides["push"] = PushConfig(count=args.push, force_n=args.push_force)
     if args.no_start_perturbation:

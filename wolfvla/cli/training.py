@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 import sys
 
-from wolfvla.cli.validators import (UsageError, parse_settings, positive, reported_as_usage, require_dataset,
-                                    require_out_folder)
+from wolfvla.cli.validators import (UsageError, at_least_one, parse_settings, positive, reported_as_usage,
+                                    require_dataset, require_writable_out)
 from wolfvla.config import PRESETS
 
 
@@ -49,7 +49,10 @@ def cmd_train(args) -> int:
 
     preset = get_preset(args.preset)
     dataset = require_dataset(args.dataset)
-    out = require_out_folder(args.out)
+    out = require_writable_out(args.out)
+    for flag, count in (("--steps", args.steps), ("--save-every", args.save_every), ("--batch-size", args.batch_size),
+                        ("--plans-per-family", args.plans_per_family)):
+        at_least_one(flag, count, say_value=True)
     overrides = parse_settings(args.set or [])
     if args.policy in ("wolfvla", "clone") and (args.pretrained or args.budget_minutes is not None):
         raise UsageError(f"--pretrained and --budget-minutes apply to the LeRobot baselines, not to {args.policy}")
@@ -61,7 +64,7 @@ def cmd_train(args) -> int:
 
     with reported_as_usage(ValueError, FileExistsError):
         settings, overrides = preset.vla.training(
-            steps=args.steps or None, save_every=args.save_every or None, overrides=overrides, seed=args.seed,
+            steps=args.steps, save_every=args.save_every, overrides=overrides, seed=args.seed,
             nominal_only=args.nominal_only, plans_per_family=args.plans_per_family, image=args.image == "on",
             state=args.state, instruction=args.instruction, batch_size=args.batch_size)
         checkpoint = train_vla(dataset, out, settings, overrides, resume=args.resume, cache_dir=args.cache)

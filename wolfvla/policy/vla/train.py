@@ -22,6 +22,7 @@ from pathlib import Path
 import torch
 
 from wolfvla.files import write_text_atomically
+from wolfvla.policy.observation import INSTRUCTION_MODES, Observation
 
 LOG, SETTINGS = "train_log.csv", "wolfvla_train.json"
 LOG_FIELDS = ["step", "loss", "grad_norm", "lr", "samples_per_s", "elapsed_s"]
@@ -59,7 +60,7 @@ class TrainSettings:
                              f"{', '.join(TRAINING_INSTRUCTIONS)}")
 
 
-TRAINING_INSTRUCTIONS = ("tagged", "stripped", "empty")
+TRAINING_INSTRUCTIONS = INSTRUCTION_MODES
 BATCH_SIZES = {"dit": 32, "mlp": 256}
 
 
@@ -160,6 +161,7 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     texts = set(episodes["instruction"]) | {t for group in (phrasings or {}).values() for t in group}
     cache = build_feature_cache(dataset, config.vl_refresh_every, cache_dir or DEFAULT_DIR,
                                 workers=settings.cache_workers, progress=progress, texts=sorted(texts))
+    observation = run_observation(settings, cache)
     augmented = None
     if config.expert == "mlp" and config.vision_augmentation and config.uses_images:
         from wolfvla.policy.vla.augment import build_augmented_features
@@ -236,12 +238,20 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
             model.save_pretrained(pretrained)
             preprocessor.save_pretrained(pretrained)
             postprocessor.save_pretrained(pretrained)
+            observation.save(pretrained)
             save_training_state(directory, step, optimizer, scheduler, batch_size=batch_size)
             update_last_checkpoint(directory)
     bar.close()
     _write_log(out, log_rows)
     plot_loss(out)
     return _last_checkpoint(out) / "pretrained_model"
+
+
+def run_observation(settings: TrainSettings, cache) -> Observation:
+    """What the run's checkpoints observe (saved beside each): the examiner reads it."""
+    return Observation(state=settings.state, image="on" if settings.image else "off", instruction=settings.instruction,
+                       cache={"folder": str(cache.path.parent), "vision": cache.path.name,
+                              "refresh_every": cache.refresh_every, "texts": len(cache.texts)})
 
 
 def build_optimizer(config, policy) -> torch.optim.Optimizer:
