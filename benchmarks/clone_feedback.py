@@ -32,6 +32,7 @@ from wolfvla.dataset.stats import ABBREVIATIONS
 from wolfvla.generate import generate
 from wolfvla.policy.clone.configuration_clone import CloneConfig
 from wolfvla.policy.clone.modeling_clone import ClonePolicy, train_clone
+from wolfvla.reports.evaluation_tables import write_evaluation_tables
 from wolfvla.task.references import DEFAULT_DIR
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -60,6 +61,7 @@ def main() -> None:
     bench = get_benchmark("tiny", horizons=(args.horizon,), episodes=args.episodes)
     results = {"expert": evaluate(ExpertPolicy(), bench, args.out / "expert", workers=args.workers,
                                   training=training, references_dir=args.references)}
+    write_evaluation_tables(args.out / "expert")
     for name, nominal_only in (("clone_dart", False), ("clone_nominal_only", True)):
         checkpoint = args.out / name / "clone.pt"
         start = time.perf_counter()
@@ -73,6 +75,7 @@ def main() -> None:
         results[name] = evaluate(policy, bench, args.out / name, workers=args.workers, training=training,
                                  references_dir=args.references)
         results[name]["train_frames"] = policy.meta["frames"]
+        write_evaluation_tables(args.out / name)
     episodes = {name: pd.read_json(args.out / name / "episodes.jsonl", lines=True) for name in results}
     rows = ["| task | " + " | ".join(f"{n} success %" for n in episodes) + " | "
             + " | ".join(f"{n} fell %" for n in episodes if n != "expert") + " |", "|---|" + "---|" * (2 * len(episodes) - 1)]

@@ -23,6 +23,7 @@ import wolfvla  # noqa: F401
 from wolfvla.benchmark.policies import ExpertPolicy, StandPolicy, ZeroPolicy
 from wolfvla.benchmark.protocol import evaluate, get_benchmark
 from wolfvla.dataset.stats import ABBREVIATIONS
+from wolfvla.reports.evaluation_tables import write_evaluation_tables
 from wolfvla.task.references import DEFAULT_DIR  # noqa: F401  (the default cache)
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -57,6 +58,7 @@ def main() -> None:
         out = args.out / args.preset / policy.name
         summary = evaluate(policy, config, out, workers=args.workers,
                            **({"references_dir": args.references} if args.references else {}))
+        write_evaluation_tables(out)
         summary["wall_s"] = round(time.perf_counter() - start, 1)
         summaries[policy.name] = summary
         tables[policy.name] = pd.read_csv(out / "aggregate.csv")

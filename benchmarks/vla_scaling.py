@@ -53,6 +53,7 @@ def main() -> None:
     from wolfvla.benchmark.unseen import dataset_parameters
     from wolfvla.dataset.writer import read_episodes_table
     from wolfvla.policy.vla.train import TrainSettings, train_vla
+    from wolfvla.reports.evaluation_tables import write_evaluation_tables, write_tables_below
 
     from wolfvla.results_layout import RunsLayout
 
@@ -81,9 +82,11 @@ def main() -> None:
             train_s = time.perf_counter() - started
             select_checkpoint(run, args.preset, horizons=tuple(args.horizons), workers=args.workers,
                               references_dir=args.references, families=protocol.families, distractors=(False,))
+            write_tables_below(run / "validation")
             summary = evaluate(LeRobotCheckpointPolicy(run, threads=1 if args.workers > 1 else None), protocol,
                                run / "eval", references_dir=args.references, workers=args.workers,
                                training=dataset_parameters(dataset))
+            write_evaluation_tables(run / "eval")
             records = [json.loads(line) for line in (run / "eval" / "episodes.jsonl").read_text().splitlines()]
             per_family = {f: 100.0 * np.mean([r["success"] for r in records if r["family"] == f])
                           for f in protocol.families}

@@ -40,6 +40,7 @@ from wolfvla.benchmark.policies import ExpertPolicy, StandPolicy, ZeroPolicy
 from wolfvla.benchmark.protocol import episode_specs, evaluate, get_benchmark
 from wolfvla.benchmark.unseen import training_parameters
 from wolfvla.config import get_preset, smoke_mode
+from wolfvla.reports.evaluation_tables import write_evaluation_tables
 from wolfvla.reports.notebook import setup_notebook
 from wolfvla.reports.split_figures import parameter_split_figure
 from wolfvla.scene.tasks import sample_task
@@ -126,8 +127,11 @@ print("expert >= 98%:", results["expert"]["success"] >= 98.0, "| stand, zero <= 
 # hip, knee and ankle: the ROM of each swing phase (the swinging leg's joint), averaged
 # across the steps of the successful episodes, against the same for their references,
 # normalised by the largest mean reference ROM of that joint over the preset's whole
-# reference set. For stairs, "Succ." is the soft success rate.
+# reference set. For stairs, "Succ." is the soft success rate. The benchmark wrote each
+# policy's results (`aggregate.csv`); the reports turn them into the paper's tables.
 
 # %%
+for name in ("expert", "stand"):
+    write_evaluation_tables(out / name)
 display(Markdown((out / "expert" / "table1.md").read_text()))
 display(Markdown((out / "stand" / "table3.md").read_text()))

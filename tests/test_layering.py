@@ -40,6 +40,9 @@ RULES = [
 SOURCE_RULES = [
     ("wolfvla.benchmark.unseen", ("wolfvla.generate",)),  # the seed rule is the scene layer's
     ("wolfvla.scene.seeds", ("wolfvla.generate", "wolfvla.benchmark")),
+] + [  # the examiner writes its records; the reports, studies and commands read them
+    (f"wolfvla.benchmark.{path.stem}", ("wolfvla.reports", "wolfvla.studies", "wolfvla.pipeline", "wolfvla.cli"))
+    for path in sorted((SOURCE_ROOT / "wolfvla" / "benchmark").glob("[a-z]*.py"))
 ]
 
 

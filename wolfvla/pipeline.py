@@ -117,6 +117,7 @@ def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references
     from wolfvla.benchmark.protocol import evaluate, get_benchmark
     from wolfvla.benchmark.unseen import dataset_parameters
     from wolfvla.policy.clone.modeling_clone import train_clone
+    from wolfvla.reports.evaluation_tables import write_evaluation_tables
     from wolfvla.task.references import DEFAULT_DIR
 
     config = get_benchmark(preset.benchmark)
@@ -126,6 +127,7 @@ def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references
     for policy in (ExpertPolicy(), StandPolicy(), ZeroPolicy()):
         results[policy.name] = evaluate(policy, config, out_dir / "eval" / policy.name, references, progress=True,
                                         workers=workers, training=training)
+        write_evaluation_tables(out_dir / "eval" / policy.name)
     for name, nominal_only in (("clone", False), ("clone_nominal_only", True)):
         shutil.rmtree(out_dir / "eval" / name, ignore_errors=True)  # retrained: no old episodes reused
         policy = train_clone(dataset, replace(preset.clone, nominal_only=nominal_only),
@@ -134,6 +136,7 @@ def run_benchmark_stage(preset: Preset, dataset: Path, out_dir: Path, references
         results[name] = {**evaluate(policy, config, out_dir / "eval" / name, references, progress=True,
                                     workers=workers, training=training),
                          "train_frames": policy.meta["frames"], "final_loss": round(policy.meta["final_loss"], 5)}
+        write_evaluation_tables(out_dir / "eval" / name)
     return results
 
 
@@ -150,6 +153,7 @@ def run_vla_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: 
     from wolfvla.benchmark.selection import select_checkpoint
     from wolfvla.benchmark.unseen import dataset_parameters
     from wolfvla.policy.vla.train import train_vla
+    from wolfvla.reports.evaluation_tables import write_evaluation_tables, write_tables_below
     from wolfvla.task.references import DEFAULT_DIR
 
     run, references = out_dir / "vla", references_dir or DEFAULT_DIR
@@ -161,9 +165,11 @@ def run_vla_stage(preset: Preset, dataset: Path, out_dir: Path, references_dir: 
     trained = time.perf_counter()
     selection = select_checkpoint(run, preset.benchmark, workers=workers, references_dir=references,
                                   families=preset.vla.validation_families)
+    write_tables_below(run / "validation")
     policy = LeRobotCheckpointPolicy(run, threads=1 if workers > 1 else None)
     result = evaluate(policy, get_benchmark(preset.benchmark), out_dir / "eval" / "wolfvla", references,
                       progress=True, workers=workers, training=dataset_parameters(dataset))
+    write_evaluation_tables(out_dir / "eval" / "wolfvla")
     return {**result, "steps": settings.steps, "train_wall_s": round(trained - started, 1),
             "chosen_step": selection["best"]["step"], "validation_success": selection["best"]["success"],
             "checkpoint": _relative(policy.path), "cache": _relative(out_dir / "cache")}

@@ -183,7 +183,7 @@ def test_evaluate_resumes_from_its_episodes_and_refuses_another_protocol(referen
     first = evaluate(ZeroPolicy(), config, out, references_dir=references.root, progress=False)
     lines = (out / "episodes.jsonl").read_text().splitlines()
     (out / "episodes.jsonl").write_text("\n".join(lines[:2]) + "\n" + lines[2][:40])  # killed mid-line
-    (out / "table1.md").unlink()
+    (out / "aggregate.csv").unlink()
     calls = []
     original = run_episode
 
@@ -201,7 +201,7 @@ def test_evaluate_resumes_from_its_episodes_and_refuses_another_protocol(referen
     assert len(calls) == 2 and again["episodes"] == first["episodes"] == 4
     assert [json.loads(line)["key"] for line in (out / "episodes.jsonl").read_text().splitlines()] == \
         [s.key for s in episode_specs(config)]
-    assert (out / "table1.md").exists() and not list(out.glob("*.part"))
+    assert (out / "aggregate.csv").exists() and not list(out.glob("*.part"))
     with pytest.raises(ValueError, match="another protocol"):
         evaluate(ZeroPolicy(), get_benchmark("tiny", families=("squat",), instruction="empty"), out,
                  references_dir=references.root, progress=False)

@@ -1,5 +1,6 @@
 """The evaluation protocol: tasks x horizons {S, M, L} x {no distractors, distractors} x N
-rollouts, seeded and reproducible; per-episode records, aggregates and paper tables.
+rollouts, seeded and reproducible; per-episode records and aggregates (the paper's
+tables of them: ``wolfvla.reports.evaluation_tables``).
 
     wolfvla evaluate --policy expert --preset small --workers 2 --out data/eval/expert
 
@@ -302,7 +303,7 @@ def _read_done(out: Path, identity: dict) -> list[dict]:
 
 def evaluate(policy, config: BenchmarkConfig, out: Path | str, references_dir: Path | str | None = DEFAULT_DIR,
              progress: bool = True, workers: int = 1, training: dict[str, list[dict]] | None = None) -> dict:
-    """Run the protocol; write episodes.jsonl, aggregate.csv and the tables into ``out``.
+    """Run the protocol; write episodes.jsonl, aggregate.csv and summary.json into ``out``.
 
     ``training``: parameters of the training tasks to measure each episode's unseen
     distance against (default: every task the preset's dataset generation may solve).

@@ -60,17 +60,10 @@ def min_unseen_distance(records: list[dict], default=None):
 
 def write_results(records: list[dict], table: pd.DataFrame, out: Path, policy: str, config: dict,
                   normaliser: dict) -> None:
-    from wolfvla.reports.tables import table1, table_success
-
+    """``aggregate.csv`` and ``summary.json``: the records the reports read (the paper's
+    tables of one evaluation: ``wolfvla.reports.evaluation_tables``)."""
     out = Path(out)
     write_text_atomically(out / "aggregate.csv", table.to_csv(index=False))
-    for name, (markdown, latex) in {
-        "table1": table1(table, policy),
-        "table3": table_success(table, policy, per_task=True),
-        "table2": table_success(table, policy, per_task=False),
-    }.items():
-        write_text_atomically(out / f"{name}.md", markdown + "\n")
-        write_text_atomically(out / f"{name}.tex", latex + "\n")
     summary = {"policy": policy, "config": config, "episodes": len(records),
                "success": float(np.mean([r["success"] for r in records])) * 100 if records else None,
                "rom_normaliser": normaliser,

@@ -136,6 +136,9 @@ def cmd_evaluate(args) -> int:
     with reported_as_usage():  # e.g. --out holds another protocol's results
         summary = evaluate(policy, config, args.out, references_dir=args.references or DEFAULT_DIR,
                            workers=args.workers, training=training)
+    from wolfvla.reports.evaluation_tables import write_evaluation_tables
+
+    write_evaluation_tables(args.out)
     print((Path(args.out) / "table1.md").read_text(), file=sys.stderr)
     print(json.dumps(summary))
     return 0
@@ -166,6 +169,9 @@ def cmd_select_checkpoint(args) -> int:
         result = select_checkpoint(args.run, args.preset, args.episodes, tuple(args.horizons), args.workers,
                                    args.references, families=tuple(args.families) if args.families else None,
                                    distractors=(False,) if args.no_distractors else (False, True))
+    from wolfvla.reports.evaluation_tables import write_tables_below
+
+    write_tables_below(Path(args.run) / "validation")
     for row in result["checkpoints"]:
         print(f"step {row['step']:>7}: success {row['success']:5.1f}%  fell {row['fell']:5.1f}%  "
               f"({row['episodes']} validation episodes)", file=sys.stderr)

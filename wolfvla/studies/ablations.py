@@ -161,6 +161,7 @@ def run_ablations(dataset: Path | str, out: Path | str, preset: AblationPreset, 
     from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
     from wolfvla.benchmark.protocol import evaluate, get_benchmark
     from wolfvla.benchmark.unseen import dataset_parameters
+    from wolfvla.reports.evaluation_tables import write_evaluation_tables
     from wolfvla.task.references import DEFAULT_DIR
 
     dataset, out = Path(dataset), Path(out)
@@ -197,6 +198,7 @@ def run_ablations(dataset: Path | str, out: Path | str, preset: AblationPreset, 
         examined = time.perf_counter()
         summary = evaluate(policy, protocol, folder / "eval", references, progress=progress, workers=workers,
                            training=training)
+        write_evaluation_tables(folder / "eval")
         record = {"variant": asdict(variant), "index": list(VARIANTS).index(name), "dataset": str(dataset),
                   "seed": seed,
                   "training": {**training_record, "run": str(trainer / "train")},

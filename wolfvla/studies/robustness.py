@@ -57,6 +57,7 @@ def run_robustness(entries, benchmark, push, out: Path | str, layout: RunsLayout
 
     from wolfvla.benchmark.protocol import evaluate
     from wolfvla.benchmark.unseen import dataset_parameters
+    from wolfvla.reports.evaluation_tables import write_evaluation_tables
     from wolfvla.task.references import DEFAULT_DIR
 
     if push.count < 1:
@@ -67,9 +68,11 @@ def run_robustness(entries, benchmark, push, out: Path | str, layout: RunsLayout
     results: dict[str, dict[str, dict]] = {}
     for policy in policies:
         for setting, config in (("nominal", benchmark), ("push", replace(benchmark, push=push))):
+            folder = Path(out) / policy.name / setting
             results.setdefault(policy.name, {})[setting] = evaluate(
-                policy, config, Path(out) / policy.name / setting, references_dir or DEFAULT_DIR, progress=progress,
-                workers=workers, training=training)
+                policy, config, folder, references_dir or DEFAULT_DIR, progress=progress, workers=workers,
+                training=training)
+            write_evaluation_tables(folder)
     return results
 
 
