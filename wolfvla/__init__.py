@@ -7,8 +7,9 @@ The package follows the pipeline: ``robot`` -> ``ocp`` -> ``sim`` -> ``instructi
 import os
 
 # Headless rendering (Mesa EGL works on CPU machines) and one OpenMP thread per
-# process: parallelism comes from worker processes (FACTS.md: two threads gave at
-# most 10% and were 7x slower with the other core busy). Set before the engines load.
+# process: parallelism comes from worker processes (on the project's 2-core machine two
+# OpenMP threads made an OCP solve at most 10% faster when the machine was idle and 7x
+# slower when the other core was busy). Set before the engines load.
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
 for _threads in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):

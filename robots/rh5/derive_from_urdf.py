@@ -10,7 +10,8 @@ support and camera frames) and writes the project's own primitive-shape model:
 * every remaining revolute joint becomes one MJCF body with one hinge, so that
   ``pinocchio.buildModelFromMJCF`` sees one joint per body (no composite joints);
 * sites are put on jointed bodies only (pin 4.0 loses offsets of sites in nested
-  jointless bodies, see FACTS.md);
+  jointless bodies: a head camera site came out 0.66 m too low; tests/robot/test_model.py
+  checks every frame's placement against MuJoCo);
 * the standing keyframe is solved so both soles rest flat on the floor.
 
 Run from the repository root::
@@ -40,8 +41,9 @@ ROOT_LINK = "RH5_Root_Link"
 # left leg, right leg, torso, left arm, right arm.
 CHILD_ORDER = ("LLHip1", "LRHip1", "BodyPitch", "ALShoulder", "ARShoulder")
 
-# Armature (reflected rotor inertia) is not in the URDF; values of the prototype
-# (FACTS.md): legs and torso 0.05 kg m^2, arms 0.02 kg m^2.
+# Armature (reflected rotor inertia) is not in the URDF; the prototype's values: legs and
+# torso 0.05 kg m^2, arms 0.02 kg m^2 (with them Pinocchio and MuJoCo agree on M(q) and
+# b(q, dq): tests/robot/test_model.py).
 ARMATURE_LEGS_TORSO = 0.05
 ARMATURE_ARMS = 0.02
 
@@ -50,7 +52,8 @@ ARMATURE_ARMS = 0.02
 # The collision box adds 1 cm on every side (the spheres' radius is 1.7 cm).
 FOOT_BOX_HALF = (0.11, 0.05, 0.015)
 
-# Standing posture (FACTS.md prototype): knees slightly bent; arms a little out,
+# Standing posture (the prototype's; tests/robot/test_model.py checks the soles rest flat
+# and the CoM is over them, test_physics.py that the servos hold it): knees slightly bent; arms a little out,
 # upper arms turned so the elbows bend forward (at zero they bend inward).
 STANDING = {
     "LLHip3": -0.264, "LLKnee": 0.6, "LLAnklePitch": -0.336,

@@ -1,5 +1,6 @@
 <!-- RH5 on a flat floor. Shadows are off (shadowsize 0): on the CPU renderer they
-     cost 5-10x in frame rate (FACTS.md). Multisample anti-aliasing is off too
+     cost 5-10x in frame rate (a trivial scene at 224 px: 27 frames/s with the default
+     shadows, 340 without, measured when the project was set up). Multisample anti-aliasing is off too
      (offsamples 0): at 224 x 224 on Mesa llvmpipe it cut the ego camera from 116 to 43
      frames/s (benchmarks/render_speed.py). -->
 <mujoco model="rh5 scene">

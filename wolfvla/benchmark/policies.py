@@ -70,7 +70,7 @@ class ExpertPolicy:
 
 class ReplayPolicy(ExpertPolicy):
     """Open loop: the planned joint positions and torques (as servo feed-forward), no
-    feedback; what falls for a robot of RH5's size (FACTS.md)."""
+    feedback; RH5 falls with it (``tests/sim/test_execution.py``: the default walk)."""
 
     name = "replay"
 

@@ -1,6 +1,7 @@
 """Choosing a training run's checkpoint by closed-loop success on validation tasks.
 
-Loss does not tell which checkpoint walks (FACTS.md: the best open-loop errors fell), so
+Loss does not tell which checkpoint walks (``benchmarks/results/wolfvla_wf_probe.md``: the
+run with 4x the samples ended at half the training loss and fell in all 20 episodes), so
 every saved checkpoint of a run is rolled out on the ``validation`` split (unseen plans
 of the training region, never an evaluation task), and ``checkpoints/best`` is linked to
 the one with the highest success (ties: fewer falls, then the later step).

@@ -1,11 +1,12 @@
 """Per-family calibration of the DART noise: the largest level the expert survives.
 
 The perturbed demonstrations inject Gaussian noise on the executed joint targets; too
-little teaches no feedback (FACTS.md: 0.02 rad gave 15/30), too much and the expert
-itself falls. For each family this runs the expert on a few solved plans at several
-noise levels and keeps the largest level at which it recovers (stays up and ends near
-the plan, ``wolfvla.sim.execute.recovered``) in at least ``survival`` of the rollouts
-(about 70%).
+little teaches no feedback (none: the nominal-only clone falls in every episode,
+``benchmarks/results/clone_feedback.md``; a prototype clone taught with 0.02 rad walked
+15 of 30 times), too much and the expert itself falls. For each family this runs the
+expert on a few solved plans at several noise levels and keeps the largest level at
+which it recovers (stays up and ends near the plan, ``wolfvla.sim.execute.recovered``)
+in at least ``survival`` of the rollouts (about 70%).
 
     .venv/bin/wolfvla calibrate-noise --plans 3 --rollouts 10
 """

@@ -3,7 +3,7 @@
 Modes:
   expert     closed loop: the OC feedback law through the servos (``expert.py``)
   replay     open loop: the planned positions plus the planned torques as servo
-             feed-forward, no feedback (what falls, FACTS.md)
+             feed-forward, no feedback (RH5 falls: tests/sim/test_execution.py)
   kinematic  no physics: qpos set to the plan (previews, figures)
 
 At each 30 ms control step the recorder stores, *before* acting: the time, the state

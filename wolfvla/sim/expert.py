@@ -1,8 +1,9 @@
 """The expert: the OC solution's feedback law, expressed as servo joint targets.
 
 Box-FDDP returns, for every knot, the torque u* and the feedback gains K of the local
-linear-quadratic controller u = u* - K (x (-) x*). Open-loop replay of q* falls for a
-robot of RH5's size (FACTS.md); with K the base stays within centimetres of the plan.
+linear-quadratic controller u = u* - K (x (-) x*). Open-loop replay of q* makes RH5
+fall; with K every family's default motion stays up with the base within 3 cm of the
+plan (both in ``tests/sim/test_execution.py``).
 Through position servos (tau = kp (target - q) - kv v) the law becomes the target
 
     q_target = q* + (u* - K (x (-) x*) + kv v*) / kp

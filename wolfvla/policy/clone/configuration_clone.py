@@ -7,7 +7,9 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class CloneConfig:
-    """3 x 256 MLP, 8000 Adam steps (FACTS.md: smaller nets or shorter training stood still)."""
+    """3 x 256 MLP, 8000 Adam steps: the size at which the clone of DART rollouts walks
+    (``benchmarks/results/clone_feedback.md``: every unseen walk_forward episode); 2 x 64
+    and 2 x 128 nets, or shorter training, stood still on a prototype's walks."""
 
     width: int = 256
     depth: int = 3

@@ -4,7 +4,9 @@ pairs, given the goal parsed from the instruction's tags (no vision).
 It is the benchmark's probe of whether a dataset teaches feedback: cloned from nominal
 expert rollouts only, errors compound once the policy drives; cloned from the
 perturbation-augmented (DART) rollouts, it has seen the expert correct them
-(FACTS.md: 0/30 against 30/30 on walks). The normaliser travels with the checkpoint.
+(``benchmarks/results/clone_feedback.md``: on unseen tasks of every family, the DART clone
+37% and every walk_forward episode; the nominal-only clone 0%, falling in every
+episode). The normaliser travels with the checkpoint.
 """
 
 from __future__ import annotations
