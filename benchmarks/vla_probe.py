@@ -68,9 +68,13 @@ RUNGS = {r.name: r for r in [
          why="the narrow summary, each sample reading a random phrasing of its plan"),
     Rung("vl_augmented", "vl_narrow", {"vision_augmentation": 3},
          why="the narrow summary, each sample reading its frame or one of 3 cropped, jittered views"),
+    Rung("vl_variational", "vl_narrow", {"vl_path": "variational"},
+         why="the narrow summary as a Gaussian sample, each nat priced in the loss (an information bottleneck)"),
     Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
     Rung("wolfvla_film", "wolfvla", {"film": "time+condition"},
          why="the defaults + FiLM of every layer by [time, conditioning]"),
+    Rung("wolfvla_variational", "wolfvla", {"vl_path": "variational"},
+         why="the defaults with the variational VL summary instead of the gated one"),
 ]}
 
 

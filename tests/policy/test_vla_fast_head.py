@@ -1,7 +1,8 @@
 """The fast head (expert=mlp): the VL bottleneck's width reaches the network, the gated
 path starts shut and stays shut while training holds it, resampling draws phrasings of
 the sample's own plan only, the clone encoding equals the clone's features, and the
-probe's rungs differ only in the settings they name."""
+probe's rungs differ only in the settings they name; the variational summary samples in
+training, reads its mean closed loop, and the loss pays for its nats."""
 
 from __future__ import annotations
 
@@ -34,7 +35,8 @@ def test_bottleneck_width_reaches_the_network(width):
     policy = WolfVLAPolicy(config)
     frames = len(config.frame_offsets)
     assert policy.summary.dim == width * (1 + frames)
-    (summary,) = policy.vision_language(pooled(synthetic_batch(config, b=4)))
+    summary, nats = policy.vision_language(pooled(synthetic_batch(config, b=4)))
+    assert nats is None  # only the variational summary prices its nats
     assert summary.shape == (4, width * (1 + frames))
     # the narrow summary is concatenated to the conditioning: the first layer reads it
     condition = policy._condition(synthetic_batch(config, b=4)).shape[1]
@@ -68,6 +70,39 @@ def test_gated_summary_starts_shut_and_opens_only_with_its_gate():
     opened, info = policy(batch)
     assert "gate" in info and info["gate"] == pytest.approx(np.tanh(0.3), abs=1e-6)
     assert opened.item() != shut.item()
+
+
+def test_variational_summary_samples_in_training_and_pays_for_its_nats():
+    torch.manual_seed(0)
+    config = small_config(vl_path="variational", vl_width=4, vl_information_cost=0.5)
+    policy = WolfVLAPolicy(config)
+    batch = pooled(synthetic_batch(config, b=3))
+    frames = len(config.frame_offsets)
+    policy.eval()
+    mean, nats = policy.vision_language(batch)
+    assert mean.shape == (3, 4 * (1 + frames)) and nats.shape == (3,)
+    again, _ = policy.vision_language(batch)
+    assert torch.equal(mean, again)  # closed loop: the mean, no noise
+    # the nats are the KL of N(mean, var) to N(0, 1), from the summary's own (mean, log-var) halves
+    summary = policy.summary
+    parts = [summary.language(batch["language_states"].float(), batch["language_mask"].bool()),
+             summary.vision(batch["vision_features"].float()).flatten(1)]
+    halves = torch.cat(parts, -1).unflatten(-1, (1 + frames, 2, 4))
+    mu, log_var = halves[:, :, 0].flatten(1), halves[:, :, 1].clamp(-10, 4).flatten(1)
+    assert torch.allclose(mean, mu)
+    expected = 0.5 * (mu ** 2 + log_var.exp() - 1 - log_var).sum(-1)
+    assert torch.allclose(nats, expected, atol=1e-6) and (nats > 0).all()
+    policy.train()
+    first, _ = policy.vision_language(batch)
+    second, _ = policy.vision_language(batch)
+    assert not torch.allclose(first, second)  # training reads samples mean + sigma * eps
+    torch.manual_seed(1)
+    loss, info = policy(batch)
+    torch.manual_seed(1)
+    policy.config.vl_information_cost = 0.0
+    free, _ = policy(batch)
+    assert loss.item() == pytest.approx(free.item() + 0.5 * info["vl_nats"], rel=1e-5)
+    assert info["vl_nats"] > 0
 
 
 def test_resampling_draws_phrasings_of_its_own_plan_only():

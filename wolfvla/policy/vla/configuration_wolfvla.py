@@ -29,7 +29,7 @@ from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 EXPERTS = ("mlp", "dit")
 HEADS = ("flow", "regression")
 STATE_ENCODINGS = ("raw", "clone")
-VL_PATHS = ("none", "wide", "narrow", "gated")
+VL_PATHS = ("none", "wide", "narrow", "gated", "variational")
 FILMS = ("time+condition", "time", "none")
 STATE_CONDITIONING = ("token", "token+adaln")
 TIME_SCHEDULES = ("beta", "uniform")
@@ -73,7 +73,15 @@ class WolfVLAConfig(PreTrainedConfig):
     ``vl_dropout``, concatenated); ``gated`` (the narrow summary entering every layer only
     through a tanh gate that starts at zero, is penalised by ``vl_gate_penalty`` and stays
     shut for the first ``vl_warmup_fraction`` of training, so that the state-and-numbers
-    path learns the feedback law first and VL can only add to it).
+    path learns the feedback law first and VL can only add to it); ``variational`` (the
+    narrow summary as a Gaussian whose every nat is priced: the head reads a sample
+    ``mu + sigma * eps`` in training and ``mu`` closed loop, and the loss pays
+    ``vl_information_cost`` per nat of KL to the unit Gaussian, so the summary carries
+    only what lowers the loss by more than that, e.g. the family, and not the few nats
+    that would name one of 20 training episodes; the head is trained under the noise
+    that stands for "no information", so an unseen scene's summary cannot throw it).
+    The tanh gate alone did not do that on the probe: its penalty bounds the gate, not the
+    projection behind it, which grows instead (11 of the first 20 episodes, gates at 0.2).
     instruction_resampling (mlp training): each sample reads a random phrasing of its own
     plan's task (templates and training paraphrases filled with the plan's numbers), so
     the words stop naming the episode.
@@ -104,6 +112,7 @@ class WolfVLAConfig(PreTrainedConfig):
     vl_dropout: float = 0.3
     vl_gate_penalty: float = 1e-3
     vl_warmup_fraction: float = 0.5
+    vl_information_cost: float = 0.03
     instruction_resampling: bool = True
     instruction_phrasings: int = 24
     vision_augmentation: int = 0
@@ -156,6 +165,8 @@ class WolfVLAConfig(PreTrainedConfig):
             self.optimizer_lr = 1e-3 if self.expert == "mlp" else 1e-4
         if self.vl_width < 1 or not 0.0 <= self.vl_dropout < 1.0 or not 0.0 <= self.vl_warmup_fraction < 1.0:
             raise ValueError("need vl_width >= 1, 0 <= vl_dropout < 1 and 0 <= vl_warmup_fraction < 1")
+        if self.vl_information_cost < 0:
+            raise ValueError(f"vl_information_cost must be >= 0, got {self.vl_information_cost}")
         if self.mlp_width < 1 or self.mlp_layers < 1 or self.instruction_phrasings < 1 or self.vision_augmentation < 0:
             raise ValueError("need mlp_width, mlp_layers and instruction_phrasings >= 1, vision_augmentation >= 0")
         if self.head not in HEADS:

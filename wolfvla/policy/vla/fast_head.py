@@ -15,7 +15,9 @@ of the probe; ``benchmarks/results/vla_probe.md``). The head reads
 - and, by ``vl_path``, a vision-language summary: ``wide`` (concatenated as it is),
   ``narrow`` (a few attention-pooled dimensions with dropout, concatenated) or
   ``gated`` (the narrow summary added to every layer through a tanh gate that starts
-  at zero, is penalised, and stays shut while the state path learns first).
+  at zero, is penalised, and stays shut while the state path learns first) or
+  ``variational`` (the narrow summary as a Gaussian sample whose nats the loss pays for:
+  a variational information bottleneck, Alemi et al. 2017).
 
 By default the conditioning enters by concatenation at the input only (``film="none"``:
 the plain MLP over [noisy chunk, time, conditioning], the prototype that walked: 20/20 on
@@ -58,6 +60,13 @@ class AttentionPool(nn.Module):
         return self.project(torch.einsum("bl,bld->bd", weights, tokens))
 
 
+def gaussian_parts(summary: Tensor, width: int) -> tuple[Tensor, Tensor]:
+    """[B, P * 2w] laid out as (mean w, log-variance w) per part (the words, each frame)
+    -> two [B, P * w] (the log-variance clamped to [-10, 4] so that a sample stays finite)."""
+    halves = summary.unflatten(-1, (-1, 2, width))
+    return halves[:, :, 0].flatten(1), halves[:, :, 1].clamp(-10.0, 4.0).flatten(1)
+
+
 class VisionLanguageSummary(nn.Module):
     """[B, D] from pooled vision [B, F, C] (None without the camera) and language token
     states [B, L, 384] with their mask."""
@@ -65,26 +74,37 @@ class VisionLanguageSummary(nn.Module):
     def __init__(self, mode: str, vision_channels: int | None, frames: int, language_dim: int, width: int,
                  dropout: float):
         super().__init__()
-        self.mode = mode
+        self.mode, self.width = mode, width
         self.frames = frames if vision_channels else 0
         if mode == "wide":
             self.vision = nn.Linear(vision_channels, WIDE_VISION_DIM) if vision_channels else None
             self.language = None
             self.dim = language_dim + WIDE_VISION_DIM * self.frames
         else:
-            self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Linear(vision_channels, width)) \
+            # variational: each part gives a mean and a log-variance per dimension
+            out = 2 * width if mode == "variational" else width
+            self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Linear(vision_channels, out)) \
                 if vision_channels else None
-            self.language = AttentionPool(language_dim, width)
+            self.language = AttentionPool(language_dim, out)
             self.dim = width * (1 + self.frames)
-        self.dropout = nn.Dropout(dropout) if mode != "wide" else nn.Identity()
+        self.dropout = nn.Dropout(dropout) if mode in ("narrow", "gated") else nn.Identity()
 
-    def forward(self, vision: Tensor | None, language: Tensor, language_mask: Tensor) -> Tensor:
+    def forward(self, vision: Tensor | None, language: Tensor,
+                language_mask: Tensor) -> tuple[Tensor, Tensor | None]:
+        """(summary [B, D], the nats it carries per sample [B] for ``variational``, else None)."""
         words = masked_mean(language, language_mask) if self.language is None else \
             self.language(language, language_mask)
         parts = [words]
         if self.vision is not None:
             parts.append(self.vision(vision).flatten(1))
-        return self.dropout(torch.cat(parts, dim=-1))
+        summary = torch.cat(parts, dim=-1)
+        if self.mode != "variational":
+            return self.dropout(summary), None
+        mean, log_var = gaussian_parts(summary, self.width)
+        nats = 0.5 * (mean ** 2 + log_var.exp() - 1.0 - log_var).sum(-1)
+        if self.training:
+            return mean + torch.randn_like(mean) * (0.5 * log_var).exp(), nats
+        return mean, nats
 
 
 class FlowMLP(nn.Module):

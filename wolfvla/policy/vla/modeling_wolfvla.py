@@ -130,7 +130,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
             condition += 4 * numeric_dim
         self.summary = None
         if config.vl_path != "none":
-            self.summary = VisionLanguageSummary(config.vl_path if config.vl_path == "wide" else "narrow",
+            self.summary = VisionLanguageSummary(config.vl_path if config.vl_path in ("wide", "variational")
+                                                 else "narrow",
                                                  VISION_CHANNELS if config.uses_images else None,
                                                  len(config.frame_offsets), LANGUAGE_DIM, config.vl_width,
                                                  config.vl_dropout)
@@ -165,7 +166,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
 
     def forward(self, batch: dict) -> tuple[Tensor, dict]:
         """Flow-matching (or regression) loss of a batch, padded chunk steps masked out
-        (plus the gate penalty of a gated VL summary)."""
+        (plus the gate penalty of a gated VL summary, or the price of a variational one's nats)."""
         context = self.vision_language(batch)
         condition = self._condition(batch)
         actions = batch[ACTION]
@@ -184,6 +185,10 @@ class WolfVLAPolicy(PreTrainedPolicy):
         if gates is not None and self.vl_open:
             loss = loss + self.config.vl_gate_penalty * (gates ** 2).sum()
             info["gate"] = gates.abs().max().item()
+        if self.config.expert == "mlp" and context[1] is not None:
+            nats = context[1].mean()
+            loss = loss + self.config.vl_information_cost * nats
+            info["vl_nats"] = nats.item()
         return loss, info
 
     @torch.no_grad()
@@ -265,11 +270,11 @@ class WolfVLAPolicy(PreTrainedPolicy):
         return (actions * weights.view(-1, 1, 1)).sum(0) / weights.sum()
 
     def vision_language(self, batch: dict, history: deque | None = None) -> tuple:
-        """The per-refresh context: the DiT's (VL tokens, mask), or the MLP's (summary,)
-        (None without a VL path). From cached features when the batch has them, else from
+        """The per-refresh context: the DiT's (VL tokens, mask), or the MLP's (summary, nats
+        it carries per sample: None but for ``variational``) (both None without a VL path). From cached features when the batch has them, else from
         the encoders; ``history`` (closed loop) keeps this episode's refresh features."""
         if self.config.expert == "mlp" and self.summary is None:
-            return (None,)
+            return (None, None)
         vision = batch.get(VISION_FEATURES)
         if vision is None and self.config.uses_images:
             vision = self._encode_frames(batch[self.config.image_key], history)
@@ -280,8 +285,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
         if self.config.expert == "mlp":
             if vision is not None and vision.dim() == 5:  # [B, F, C, h, w] maps -> pooled cells
                 vision = vision.float().mean(dim=(-2, -1))
-            return (self.summary(vision.float() if vision is not None else None, language.float(),
-                                 language_mask.bool()),)
+            return self.summary(vision.float() if vision is not None else None, language.float(),
+                                language_mask.bool())
         numeric = self._numeric(batch) if self.config.numeric_tags else None
         return self.vl(vision.float() if vision is not None else None, language.float(), language_mask.bool(),
                        numeric)

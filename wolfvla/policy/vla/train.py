@@ -25,7 +25,7 @@ from wolfvla.files import write_text_atomically
 from wolfvla.policy.observation import INSTRUCTION_MODES, Observation
 
 LOG, SETTINGS = "train_log.csv", "wolfvla_train.json"
-LOG_FIELDS = ["step", "loss", "grad_norm", "lr", "samples_per_s", "elapsed_s"]
+LOG_FIELDS = ["step", "loss", "grad_norm", "lr", "samples_per_s", "elapsed_s", "vl_nats"]  # nats: variational VL
 
 
 @dataclass(frozen=True)
@@ -205,14 +205,14 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     clip = config.optimizer_grad_clip_norm
     policy.train()
     bar = tqdm(total=settings.steps, initial=step, desc="training WOLF-VLA", unit="step", disable=not progress)
-    started, window_start, window_loss, window_n = time.time(), time.time(), 0.0, 0
+    started, window_start, window_loss, window_n, window_nats = time.time(), time.time(), 0.0, 0, 0.0
     elapsed_before = log_rows[-1]["elapsed_s"] if log_rows else 0.0
     while step < settings.steps:
         accelerator.unwrap_model(policy).vl_open = step >= shut_until  # state path first, then VL may add
         batch = samples.batch(torch.randint(len(samples), (batch_size,)))
         batch = {k: v.to(accelerator.device) for k, v in batch.items()}
         with accelerator.autocast():
-            loss, _ = policy(batch)
+            loss, info = policy(batch)
         accelerator.backward(loss)
         grad_norm = accelerator.clip_grad_norm_(policy.parameters(), clip)
         optimizer.step()
@@ -220,15 +220,16 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
         optimizer.zero_grad(set_to_none=True)
         step += 1
         window_loss, window_n = window_loss + loss.item(), window_n + 1
+        window_nats += info.get("vl_nats", float("nan"))
         if step % settings.log_every == 0 or step == settings.steps:
             now = time.time()
             row = {"step": step, "loss": window_loss / window_n, "grad_norm": float(grad_norm),
                    "lr": scheduler.get_last_lr()[0],
                    "samples_per_s": window_n * batch_size / max(now - window_start, 1e-9),
-                   "elapsed_s": elapsed_before + now - started}
+                   "elapsed_s": elapsed_before + now - started, "vl_nats": window_nats / window_n}
             log_rows.append(row)
             bar.set_postfix(loss=f"{row['loss']:.4f}", samples_s=f"{row['samples_per_s']:.0f}")
-            window_start, window_loss, window_n = now, 0.0, 0
+            window_start, window_loss, window_n, window_nats = now, 0.0, 0, 0.0
         bar.update(1)
         if step % settings.save_every == 0 or step == settings.steps:
             _write_log(out, log_rows)
@@ -272,7 +273,7 @@ def read_log(out: Path | str, up_to: float = float("inf")) -> list[dict]:
 
 
 def _write_log(out: Path, rows: list[dict]) -> None:
-    lines = [",".join(LOG_FIELDS)] + [",".join(f"{r[k]:.6g}" for k in LOG_FIELDS) for r in rows]
+    lines = [",".join(LOG_FIELDS)] + [",".join(f"{r.get(k, float('nan')):.6g}" for k in LOG_FIELDS) for r in rows]
     write_text_atomically(out / LOG, "\n".join(lines) + "\n")
 
 
