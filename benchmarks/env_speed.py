@@ -15,7 +15,9 @@ processes hold the core. In brackets: the ratio of the median steps (which a ste
 slowed by another process's turn on the core does not move) and the wall-clock ratio.
 With the camera, wall clock only: the renderer works in threads of its own.
 
-    .venv/bin/python benchmarks/env_speed.py [--steps 300]
+    .venv/bin/python benchmarks/env_speed.py [--steps 300] [--references DIR]
+
+Writes ``benchmarks/results/env_speed.md``.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ import numpy as np
 import wolfvla  # noqa: F401  (selects headless rendering before mujoco is imported)
 import mujoco  # noqa: E402
 
+from results_file import Results  # noqa: E402
 from wolfvla.benchmark.policies import ExpertPolicy  # noqa: E402
 from wolfvla.env.wolfvla_env import WolfVLAEnv  # noqa: E402
 from wolfvla.task.references import ReferenceCache  # noqa: E402
@@ -118,8 +121,11 @@ def replay(episode: Episode, substeps: int) -> tuple[Timing, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=300, help="control steps timed in each setting")
+    parser.add_argument("--references", default=None, help="reference cache (default: the package's)")
     args = parser.parse_args()
-    kwargs = dict(family=FAMILY, horizon=HORIZON, references=ReferenceCache(), time_limit_factor=10.0)
+    out = Results("env_speed", "Environment steps per second against a bare MuJoCo loop on the same model")
+    references = ReferenceCache(args.references) if args.references else ReferenceCache()
+    kwargs = dict(family=FAMILY, horizon=HORIZON, references=references, time_limit_factor=10.0)
     policy = ExpertPolicy()
 
     env = WolfVLAEnv(image="off", **kwargs)
@@ -139,14 +145,15 @@ def main() -> None:
 
     median = np.median(bare.wall) / np.median(without.wall)
     wall = without.wall_rate() / bare.wall_rate()
-    print(f"{FAMILY} {HORIZON} seed {SEED}, expert driving, {without.steps} control steps per setting")
-    print(f"bare MuJoCo loop (15 x 2 ms)      {bare.rate():8.1f} control steps/s   "
-          f"(replay deviates {deviation:.1e})")
-    print(f"env.step, image off               {without.rate():8.1f} steps/s   "
-          f"ratio {without.rate() / bare.rate():.2f}   (median step {median:.2f}, wall clock {wall:.2f})")
-    print(f"env.step, ego camera 224 px       {with_images.wall_rate():8.1f} steps/s   "
-          f"ratio {with_images.wall_rate() / bare.wall_rate():.2f}   (wall clock)")
-    print(f"(real time is {1 / env.world.control_period_s:.1f} steps/s)")
+    out.line(f"{FAMILY} {HORIZON} seed {SEED}, expert driving, {without.steps} control steps per setting")
+    out.line(f"bare MuJoCo loop (15 x 2 ms)      {bare.rate():8.1f} control steps/s   "
+             f"(replay deviates {deviation:.1e})")
+    out.line(f"env.step, image off               {without.rate():8.1f} steps/s   "
+             f"ratio {without.rate() / bare.rate():.2f}   (median step {median:.2f}, wall clock {wall:.2f})")
+    out.line(f"env.step, ego camera 224 px       {with_images.wall_rate():8.1f} steps/s   "
+             f"ratio {with_images.wall_rate() / bare.wall_rate():.2f}   (wall clock)")
+    out.line(f"(real time is {1 / env.world.control_period_s:.1f} steps/s)")
+    out.write()
 
 
 if __name__ == "__main__":

@@ -6,6 +6,8 @@ of a neighbouring task (parameters moved by a few per cent, same knots) warm-sta
 from the first solution, the lever a dataset of thousands of similar motions can use.
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/ocp_speed.py [--families walk_forward turn]
+
+Writes the table to ``benchmarks/results/ocp_speed.md`` (the README cites it).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import time
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import wolfvla  # noqa: E402,F401
+from results_file import Results  # noqa: E402
 from wolfvla.ocp import SKILLS, make_skill, synthesize  # noqa: E402
 
 NEIGHBOURS = {  # a nearby task with the same number of knots
@@ -69,18 +72,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--families", nargs="*", default=list(SKILLS))
     args = parser.parse_args()
+    out = Results("ocp_speed", "Seconds of motion solved per CPU-second, against Crocoddyl's Talos-legs walk")
     reference = reference_talos_legs()
-    print(f"reference: Crocoddyl biped walk, Talos legs: {reference:.2f} s of motion per CPU-second\n")
-    print(f"{'family':16s} {'motion s':>8s} {'cold it':>7s} {'cold s/cpu-s':>12s} {'vs ref':>6s} "
-          f"{'warm it':>7s} {'warm s/cpu-s':>12s} {'vs ref':>6s} accepted")
+    out.line(f"reference: Crocoddyl biped walk, Talos legs: {reference:.2f} s of motion per CPU-second")
+    out.line()
+    out.line(f"{'family':16s} {'motion s':>8s} {'cold it':>7s} {'cold s/cpu-s':>12s} {'vs ref':>6s} "
+             f"{'warm it':>7s} {'warm s/cpu-s':>12s} {'vs ref':>6s} accepted")
     for family in args.families:
         cold, cold_cpu = timed(make_skill(family))
         warm, warm_cpu = timed(make_skill(family, **NEIGHBOURS[family]), warm_start=cold)
         r_cold = cold.duration_s / cold_cpu
         r_warm = warm.duration_s / warm_cpu
-        print(f"{family:16s} {cold.duration_s:8.2f} {cold.solver['iterations']:7d} {r_cold:12.2f} "
-              f"{r_cold / reference:6.2f} {warm.solver['iterations']:7d} {r_warm:12.2f} {r_warm / reference:6.2f} "
-              f"{cold.accepted}/{warm.accepted}{'' if warm.report['warm_started'] else ' (warm start not used)'}")
+        out.line(f"{family:16s} {cold.duration_s:8.2f} {cold.solver['iterations']:7d} {r_cold:12.2f} "
+                 f"{r_cold / reference:6.2f} {warm.solver['iterations']:7d} {r_warm:12.2f} {r_warm / reference:6.2f} "
+                 f"{cold.accepted}/{warm.accepted}{'' if warm.report['warm_started'] else ' (warm start not used)'}")
+    out.write()
 
 
 if __name__ == "__main__":

@@ -5,7 +5,7 @@ same scene, and the physics real-time factor, measured in the same run.
 
 The pipeline number is ``wolfvla.sim.execute`` recording a solved walk (physics,
 expert, ego camera); the reference renders the same scene, same camera, same size
-with nothing else around it.
+with nothing else around it. Writes ``benchmarks/results/render_speed.md``.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ import time
 import wolfvla  # noqa: F401  (headless EGL before mujoco)
 import mujoco  # noqa: E402
 
-from wolfvla.ocp import make_skill, synthesize  # noqa: E402
+from results_file import Results  # noqa: E402
+from wolfvla.ocp import synthesize  # noqa: E402
 from wolfvla.robot import rh5_constants as rh5  # noqa: E402
 from wolfvla.scene import build_robot, sample_task  # noqa: E402
 from wolfvla.sim.execute import ExecutionConfig, execute  # noqa: E402
@@ -42,18 +43,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=300)
     args = parser.parse_args()
+    out = Results("render_speed", "Ego-camera frames per second against a bare mujoco.Renderer; physics real time")
     task = sample_task("walk_forward", seed=3, distractors=3)
     traj = synthesize(task.skill())
     robot = build_robot(task.scene)
     bare = bare_renderer_fps(robot.mj_model, args.frames)
     rendered = execute(traj, robot, ExecutionConfig(render=True)).report
     physics = execute(traj, robot, ExecutionConfig(render=False)).report
-    print(f"scene: walk_forward seed 3, {len(task.scene.distractors)} distractors, "
-          f"{traj.knots} control steps of {traj.dt * 1000:.0f} ms")
-    print(f"bare mujoco.Renderer          {bare:7.1f} frames/s")
-    print(f"pipeline ego camera           {rendered['render_fps']:7.1f} frames/s   ratio {rendered['render_fps'] / bare:.2f}")
-    print(f"physics + expert, no render   {physics['realtime_factor']:7.1f} x real time")
-    print(f"physics + expert + ego camera {rendered['realtime_factor_with_rendering']:7.1f} x real time")
+    out.line(f"scene: walk_forward seed 3, {len(task.scene.distractors)} distractors, "
+             f"{traj.knots} control steps of {traj.dt * 1000:.0f} ms; {args.frames} frames for the bare renderer")
+    out.line(f"bare mujoco.Renderer          {bare:7.1f} frames/s")
+    out.line(f"pipeline ego camera           {rendered['render_fps']:7.1f} frames/s   "
+             f"ratio {rendered['render_fps'] / bare:.2f}")
+    out.line(f"physics + expert, no render   {physics['realtime_factor']:7.1f} x real time")
+    out.line(f"physics + expert + ego camera {rendered['realtime_factor_with_rendering']:7.1f} x real time")
+    out.write()
 
 
 if __name__ == "__main__":
