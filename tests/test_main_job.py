@@ -2,9 +2,22 @@
 
 from __future__ import annotations
 
+import json
+
 import av
 
 from wolfvla.config import get_preset
+
+
+def _episodes(folder):
+    return [json.loads(line) for line in (folder / "episodes.jsonl").read_text().splitlines()]
+
+
+def _rates_of(records) -> dict:
+    """What a report must say of these episodes (percent, as the protocol rounds them)."""
+    return {"episodes": len(records),
+            "success": round(100.0 * sum(r["success"] for r in records) / len(records), 1),
+            "fell": round(100.0 * sum(r["fell"] for r in records) / len(records), 1)}
 
 
 def test_standing_stage(main_job):
@@ -37,14 +50,14 @@ def test_benchmark_stage(main_job):
     bench = report["benchmark"]
     assert set(bench) == {"expert", "stand", "zero", "clone", "clone_nominal_only", "wolfvla"}
     assert bench["expert"]["success"] >= 98.0 and bench["stand"]["success"] == bench["zero"]["success"] == 0.0
-    for name in bench:
-        assert (out / "eval" / name / "table1.md").exists()
+    for name in bench:  # the report, the episodes and the tables say the same
+        folder = out / "eval" / name
+        assert {k: bench[name][k] for k in ("episodes", "success", "fell")} == _rates_of(_episodes(folder)), name
+        assert (folder / "table1.md").read_text().startswith(f"**{name}**")
 
 
 def test_tiny_vla_trains_selects_and_is_evaluated(tiny_vla):
     """The whole path: cache -> training -> validation choice -> LeRobot loading -> protocol."""
-    import json
-
     from lerobot.policies.factory import get_policy_class
 
     from wolfvla.benchmark.protocol import get_benchmark
@@ -53,7 +66,9 @@ def test_tiny_vla_trains_selects_and_is_evaluated(tiny_vla):
     vla, run = tiny_vla["report"], tiny_vla["run"]
     steps = get_preset("tiny").vla.steps
     assert vla["steps"] == steps and vla["episodes"] == len(get_benchmark("tiny").families) * 2
-    assert 0.0 <= vla["success"] <= 100.0 and vla["min_nearest_train_distance"] >= 0.5
+    records = _episodes(tiny_vla["eval"])
+    assert {k: vla[k] for k in ("episodes", "success", "fell")} == _rates_of(records)
+    assert vla["min_nearest_train_distance"] == min(r["nearest_train_distance"] for r in records) >= 0.5
     config = json.loads((run / "checkpoints" / "last" / "pretrained_model" / "config.json").read_text())
     assert config["type"] == "wolfvla" and config["chunk_size"] == 16 and config["n_action_steps"] == 1
     # LeRobot's own loading takes the checkpoint
@@ -63,8 +78,8 @@ def test_tiny_vla_trains_selects_and_is_evaluated(tiny_vla):
     assert validation["protocol"]["split"] == "validation"
     assert [r["step"] for r in validation["checkpoints"]] == [steps // 2, steps]
     assert (run / "checkpoints" / "best").resolve().name == f"{vla['chosen_step']:06d}"
-    records = [json.loads(line) for line in (tiny_vla["eval"] / "episodes.jsonl").read_text().splitlines()]
-    assert {r["policy"] for r in records} == {"wolfvla"} and len(records) == vla["episodes"]
+    assert vla["validation_success"] == max(r["success"] for r in validation["checkpoints"])  # the best one
+    assert {r["policy"] for r in records} == {"wolfvla"}
     lines = (run / "train_log.csv").read_text().splitlines()
     assert lines[0].startswith("step,loss") and len(lines) == 1 + steps // get_preset("tiny").vla.log_every
     assert (run / "loss.png").exists()

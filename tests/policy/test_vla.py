@@ -315,27 +315,37 @@ def test_feature_cache_follows_its_dataset(tiny_vla, tmp_path):
 
 
 @pytest.mark.parametrize("mode", ["stripped", "empty"])
-def test_language_ablations_train_on_the_altered_texts(tiny_vla, tmp_path, mode):
+def test_language_ablations_train_on_the_altered_texts(tiny_vla, tmp_path, mode, monkeypatch):
     """w/o spatial info trains on tag-free texts, w/o language on empty ones: the texts a
-    run encodes are the benchmark's for that mode, and the run records the mode."""
+    run has encoded (and its samples read) are the benchmark's for that mode."""
     import json
 
     from wolfvla.dataset.writer import read_episodes_table
     from wolfvla.instructions import strip_tags
-    from wolfvla.policy.vla.cache import build_feature_cache
+    from wolfvla.policy.vla import cache as feature_cache
     from wolfvla.policy.vla.train import TrainSettings, train_vla
 
+    opened = []
+    build = feature_cache.build_feature_cache
+
+    def spied(*args, **kwargs):
+        opened.append(build(*args, **kwargs))
+        return opened[-1]
+
+    monkeypatch.setattr(feature_cache, "build_feature_cache", spied)
     dataset, cache = tiny_vla["dataset"], tiny_vla["cache"]
     small = {k: v for k, v in SMALL.items() if k != "image_size"}
     train_vla(dataset, tmp_path / mode, TrainSettings(steps=1, log_every=1, instruction=mode), small,
               progress=False, cache_dir=cache)
-    recorded = json.loads((tmp_path / mode / "wolfvla_train.json").read_text())
-    assert recorded["settings"]["instruction"] == mode
     originals = set(read_episodes_table(dataset)["instruction"])
-    wanted = {""} if mode == "empty" else {strip_tags(t) for t in originals}
     assert any("<" in t for t in originals)  # the dataset's texts carry tags
-    encoded = build_feature_cache(dataset, 3, cache, workers=1, progress=False, texts=sorted(wanted))
-    assert set(encoded.texts) == wanted and not any("<" in t for t in encoded.texts)
+    (encoded,) = opened
+    if mode == "empty":
+        assert encoded.texts == [""]
+    else:  # every episode's own text, stripped, and no text with a tag
+        assert {strip_tags(t) for t in originals} <= set(encoded.texts) and not any("<" in t for t in encoded.texts)
+    recorded = json.loads((tmp_path / mode / "wolfvla_train.json").read_text())
+    assert recorded["settings"]["instruction"] == mode and recorded["texts"] == len(encoded.texts)
     with pytest.raises(ValueError, match="instruction mode"):
         TrainSettings(instruction="paraphrased")
 

@@ -4,6 +4,7 @@ a correct padding mask, no gradients; the tags' numbers parsed for every family.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -87,10 +88,31 @@ def test_different_distances_give_different_features(encoder):
             assert (states[i] - states[j]).abs().max() > 1e-2
 
 
-def test_fingerprint_is_short_and_stable():
+def test_fingerprint_follows_the_bytes_of_the_model_files_and_the_tokens(tmp_path, monkeypatch):
+    """A feature cache keyed on it goes stale exactly when the encoder's output could
+    change: the model files' bytes (not where they lie), the added tokens, VERSION."""
+    from wolfvla.policy.vla import language
+
     fingerprint = language_fingerprint()
-    assert len(fingerprint) == 16 and int(fingerprint, 16) >= 0
-    assert language_fingerprint() == fingerprint
+    assert re.fullmatch("[0-9a-f]{16}", fingerprint) and language_fingerprint() == fingerprint
+    uncached = language_fingerprint.__wrapped__  # the cached value stays the real encoder's
+    for folder in ("a", "b"):  # stand-in model folders: the same small files in two places
+        for name in language.MODEL_FILES:
+            (tmp_path / folder / name).parent.mkdir(exist_ok=True)
+            (tmp_path / folder / name).write_bytes(name.encode())
+    monkeypatch.setattr(language, "model_path", lambda: tmp_path / "a")
+    stand_in = uncached()
+    assert stand_in != fingerprint
+    monkeypatch.setattr(language, "model_path", lambda: tmp_path / "b")
+    assert uncached() == stand_in  # same bytes elsewhere: same features
+    (tmp_path / "b" / "vocab.txt").write_bytes(b"vocab.tx!")
+    assert uncached() != stand_in
+    monkeypatch.setattr(language, "model_path", lambda: tmp_path / "a")
+    monkeypatch.setattr(language, "TAG_TOKENS", language.TAG_TOKENS[:2])
+    assert uncached() != stand_in
+    monkeypatch.setattr(language, "TAG_TOKENS", TAG_TOKENS)
+    monkeypatch.setattr(language, "VERSION", language.VERSION + "-changed")
+    assert uncached() != stand_in
 
 
 def _expected(task, height) -> dict:

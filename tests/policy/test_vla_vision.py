@@ -5,6 +5,7 @@ it agrees with the reference port, and frozen means frozen."""
 from __future__ import annotations
 
 import hashlib
+import re
 
 import numpy as np
 import pytest
@@ -162,9 +163,20 @@ def test_unfrozen_trains():
 
 
 # -- fingerprint ------------------------------------------------------------------------------
-def test_fingerprint_follows_the_weights_and_version(monkeypatch):
+def test_fingerprint_follows_the_weights_and_version(monkeypatch, tmp_path):
+    """It changes with the weights' bytes (not their path), VERSION and the normalisation."""
     fingerprint = V.vision_fingerprint()
-    assert len(fingerprint) == 16 and int(fingerprint, 16) >= 0 and V.vision_fingerprint() == fingerprint
+    assert re.fullmatch("[0-9a-f]{16}", fingerprint) and V.vision_fingerprint() == fingerprint
     assert V._file_sha256(V.weights_path()) == hashlib.sha256(V.weights_path().read_bytes()).hexdigest()
+    for name, text in (("a.pth", b"weights"), ("b.pth", b"weights"), ("c.pth", b"weightz")):
+        (tmp_path / name).write_bytes(text)
+    stand_ins = {}
+    for name in ("a.pth", "b.pth", "c.pth"):
+        monkeypatch.setattr(V, "weights_path", lambda name=name: tmp_path / name)
+        stand_ins[name] = V.vision_fingerprint()
+    assert stand_ins["a.pth"] == stand_ins["b.pth"] != stand_ins["c.pth"] and fingerprint not in stand_ins.values()
+    monkeypatch.setattr(V, "STD_RGB", (0.229, 0.224, 0.225))  # ImageNet's, not the TF original's
+    normalised_otherwise = V.vision_fingerprint()
+    assert normalised_otherwise != stand_ins["c.pth"]
     monkeypatch.setattr(V, "VERSION", V.VERSION + "-changed")
-    assert V.vision_fingerprint() != fingerprint
+    assert V.vision_fingerprint() != normalised_otherwise
