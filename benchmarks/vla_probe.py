@@ -159,6 +159,25 @@ def summary(folder: Path) -> dict:
     return row
 
 
+def finished_runs(out: Path) -> list[tuple[str, str, list[int]]]:
+    """(rung, state, seeds) of every evaluated run under ``out``, in the ladder's order: the
+    table holds all of them, not only those of the command that publishes it."""
+    runs = []
+    for rung in RUNGS:
+        for state in ("full", "proprio"):
+            folder = out / (rung if state == "full" else f"{rung}-{state}")
+            seeds = sorted(int(p.parent.name[4:]) for p in folder.glob("seed*/aggregate.csv"))
+            if seeds:
+                runs.append((rung, state, seeds))
+    return runs
+
+
+def commit() -> str:
+    done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                          cwd=Path(__file__).parent)
+    return done.stdout.strip() or "unknown"
+
+
 def write_table(out: Path, rungs: list[str], states: list[str], seeds: list[int]) -> Path:
     from wolfvla.benchmark.statistics import rate_with_interval
 
@@ -171,24 +190,22 @@ def write_table(out: Path, rungs: list[str], states: list[str], seeds: list[int]
         e = summary(out / "expert")
         lines.append(f"| OC expert | full | - | {rate_with_interval(e['success'], e['n'])} | {e['fell']} | "
                      f"{e['progress']:.2f} | | | | sees the reference (upper bound) |")
-    for rung in rungs:
-        for state in states:
-            pooled = [0, 0, 0]
-            for seed in seeds:
-                folder = out / (rung if state == "full" else f"{rung}-{state}") / f"seed{seed}"
-                if not (folder / "aggregate.csv").exists():
-                    continue
-                s = summary(folder)
-                pooled = [pooled[0] + s["success"], pooled[1] + s["n"], pooled[2] + s["fell"]]
-                lines.append(f"| {rung} | {state} | {seed} | {rate_with_interval(s['success'], s['n'])} | "
-                             f"{s['fell']} | {s['progress']:.2f} | {s.get('train_min', float('nan')):.1f} | "
-                             f"{s.get('samples_per_s', float('nan')):.0f} | {s.get('loss', float('nan')):.3f} | "
-                             f"{RUNGS[rung].why} |")
-            if len([s for s in seeds]) > 1 and pooled[1]:
-                lines.append(f"| **{rung}** | {state} | all | **{rate_with_interval(pooled[0], pooled[1])}** | "
-                             f"{pooled[2]} | | | | | seeds pooled |")
-    lines += ["", f"Made by `benchmarks/vla_probe.py --out {out} --rungs {' '.join(rungs)} --states "
-                  f"{' '.join(states)} --seeds {' '.join(map(str, seeds))}` on {time.strftime('%Y-%m-%d')}."]
+    for rung, state, found in finished_runs(out):
+        pooled = [0, 0, 0]
+        for seed in found:
+            s = summary(out / (rung if state == "full" else f"{rung}-{state}") / f"seed{seed}")
+            pooled = [pooled[0] + s["success"], pooled[1] + s["n"], pooled[2] + s["fell"]]
+            lines.append(f"| {rung} | {state} | {seed} | {rate_with_interval(s['success'], s['n'])} | "
+                         f"{s['fell']} | {s['progress']:.2f} | {s.get('train_min', float('nan')):.1f} | "
+                         f"{s.get('samples_per_s', float('nan')):.0f} | {s.get('loss', float('nan')):.3f} | "
+                         f"{RUNGS[rung].why} |")
+        if len(found) > 1:
+            lines.append(f"| **{rung}** | {state} | all | **{rate_with_interval(pooled[0], pooled[1])}** | "
+                         f"{pooled[2]} | | | | | seeds pooled |")
+    lines += ["", f"Every evaluated run under `{out}`; each run's settings are in its `wolfvla_train.json`. "
+                  f"Last published by `benchmarks/vla_probe.py --out {out} --rungs {' '.join(rungs)} --states "
+                  f"{' '.join(states)} --seeds {' '.join(map(str, seeds))}` at commit {commit()} on "
+                  f"{time.strftime('%Y-%m-%d')}."]
     path = out / "vla_probe.md"
     path.write_text("\n".join(lines) + "\n")
     return path

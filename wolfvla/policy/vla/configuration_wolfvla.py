@@ -81,7 +81,8 @@ class WolfVLAConfig(PreTrainedConfig):
     that would name one of 20 training episodes; the head is trained under the noise
     that stands for "no information", so an unseen scene's summary cannot throw it).
     The tanh gate alone did not do that on the probe: its penalty bounds the gate, not the
-    projection behind it, which grows instead (11 of the first 20 episodes, gates at 0.2).
+    projection behind it, which grows instead (25/40 over two seeds, 4 falls, the gates
+    at |0.2| after training; ``benchmarks/results/vla_probe.md``).
     instruction_resampling (mlp training): each sample reads a random phrasing of its own
     plan's task (templates and training paraphrases filled with the plan's numbers), so
     the words stop naming the episode.
