@@ -1,0 +1,169 @@
+"""The default WOLF-VLA on the `small` dataset, all seven families, beside the clone, the
+OC expert and the paper's Table I: the 210-episode `small` protocol (unseen references),
+closed loop in MuJoCo, per family with 95% Wilson intervals.
+
+    .venv/bin/python benchmarks/vla_small.py --dataset data/small/dataset --out data/small/study \\
+        [--seeds 0 1] [--states full proprio] [--jobs 2] [--records benchmarks/results/small]
+
+Every piece resumes (each training from its last checkpoint, each evaluation from its
+``episodes.jsonl``), so a run cut short continues where it stopped. ``--records`` copies
+the table and each run's small records (no checkpoints) into the repository.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from vla_probe import NOTES, RECORDS, TRAINING_RECORDS, commit, run_logged, trained, wolfvla  # noqa: E402
+
+PROTOCOL = ("--preset", "small")
+FAMILIES = ("walk_forward", "side_walk", "turn", "walk_around", "stairs_up", "stairs_up_down", "squat")
+PAPER_FAMILIES = ("walk_forward", "walk_around", "stairs_up", "stairs_up_down")
+STAIRS = ("stairs_up", "stairs_up_down")
+
+
+def reference(out: Path, dataset: Path, policy: str, workers: int = 1) -> Path:
+    """The expert or the clone (fit from the dataset inside ``evaluate``) on the protocol."""
+    folder = out / policy
+    if not (folder / "aggregate.csv").exists():
+        run_logged(wolfvla("evaluate", "--policy", policy, *PROTOCOL, "--dataset", str(dataset), "--workers",
+                           str(workers), "--out", str(folder)), out / f"{policy}.log")
+    return folder
+
+
+def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None) -> Path:
+    """Train (or resume) and evaluate the default WOLF-VLA, image on, tagged instructions."""
+    folder = out / ("wolfvla" if state == "full" else f"wolfvla-{state}") / f"seed{seed}"
+    train = folder / "train"
+    step_args = ["--steps", str(steps)] if steps else []
+    if not trained(train, steps or 25_000):
+        run_logged(wolfvla("train", "--policy", "wolfvla", *PROTOCOL, "--dataset", str(dataset), "--out", str(train),
+                           "--seed", str(seed), "--image", "on", "--state", state, "--cache", str(out / "cache"),
+                           "--resume", *step_args), folder / "log.txt")
+    if not (folder / "aggregate.csv").exists():
+        run_logged(wolfvla("evaluate", "--policy", str(train), *PROTOCOL, "--dataset", str(dataset), "--workers", "1",
+                           "--out", str(folder)), folder / "log.txt")
+    return folder
+
+
+def episodes(folder: Path) -> list[dict]:
+    return [json.loads(line) for line in (folder / "episodes.jsonl").read_text().splitlines() if line.strip()]
+
+
+def family_rates(records: list[dict]) -> dict[str, tuple[int, int]]:
+    """family -> (successes, episodes); the stairs count soft success, as the paper's Table I."""
+    rates = {}
+    for family in FAMILIES:
+        chosen = [r for r in records if r["family"] == family]
+        key = "soft_success" if family in STAIRS else "success"
+        rates[family] = (sum(bool(r[key]) for r in chosen), len(chosen))
+    return rates
+
+
+def average(rates: dict[str, tuple[int, int]], families: tuple[str, ...]) -> str:
+    values = [100 * k / n for f, (k, n) in rates.items() if f in families and n]
+    return f"{sum(values) / len(values):.1f}" if values else "-"
+
+
+def table_rows(label: str, records: list[dict]) -> str:
+    from wolfvla.benchmark.statistics import rate_with_interval
+
+    rates = family_rates(records)
+    cells = [rate_with_interval(k, n) if n else "-" for k, n in rates.values()]
+    fell = sum(bool(r["fell"]) for r in records)
+    return (f"| {label} | {len(records)} | " + " | ".join(cells) +
+            f" | {average(rates, FAMILIES)} | {average(rates, PAPER_FAMILIES)} | {fell} |")
+
+
+def write_table(out: Path, command: str) -> Path:
+    from wolfvla.reports.published import TABLE_I_GROOT, TABLE_I_GROOT_AVERAGE
+
+    lines = ["# WOLF-VLA on the `small` protocol, all seven families", "",
+             "Closed loop in MuJoCo on the evaluation split (unseen references, held-out object-colour pairs, "
+             "perturbed starts): S/M/L x with and without distractors x 5 rollouts per family. Success with its "
+             "95% Wilson interval (stairs: soft success, as the paper's Table I); averages are unweighted over "
+             "the seven families and over the paper's four (WF, WA, SU, SUD).", "",
+             "| policy | episodes | " + " | ".join(FAMILIES) + " | avg 7 | avg paper 4 | fell |",
+             "|---|---:|" + "---|" * len(FAMILIES) + "---:|---:|---:|"]
+    for policy in ("expert", "clone"):
+        if (out / policy / "aggregate.csv").exists():
+            lines.append(table_rows(policy, episodes(out / policy)))
+    for run in ("wolfvla", "wolfvla-proprio"):
+        folders = sorted(p.parent for p in (out / run).glob("seed*/aggregate.csv"))
+        for folder in folders:
+            lines.append(table_rows(f"{run} {folder.name}", episodes(folder)))
+        if len(folders) > 1:
+            lines.append(table_rows(f"**{run}, seeds pooled**", [r for f in folders for r in episodes(f)]))
+    paper = {f: sum(TABLE_I_GROOT[f].values()) / len(TABLE_I_GROOT[f]) for f in TABLE_I_GROOT}
+    lines.append("| GR00T-N1 (published, Table I; paper protocol, 20 per cell) | 480 | " +
+                 " | ".join(f"{paper[f]:.1f}" if f in paper else "-" for f in FAMILIES) +
+                 f" | - | {TABLE_I_GROOT_AVERAGE:.1f} | - |")
+    lines += ["", f"Made by `{command}` at commit {commit()} on {time.strftime('%Y-%m-%d')}; each run's training "
+                  "settings are in its `wolfvla_train.json`."]
+    path = out / "vla_small.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def publish(out: Path, records: Path) -> None:
+    """The table (keeping hand-written notes after the marker) and every finished run's records."""
+    import shutil
+
+    records.mkdir(parents=True, exist_ok=True)
+    target = records / "vla_small.md"
+    notes = target.read_text().partition(NOTES)[2] if target.exists() else ""
+    target.write_text((out / "vla_small.md").read_text() + (f"\n{NOTES}{notes}" if notes else ""))
+    for aggregate in sorted(out.glob("*/aggregate.csv")) + sorted(out.glob("*/seed*/aggregate.csv")):
+        folder = aggregate.parent
+        destination = records / folder.relative_to(out)
+        destination.mkdir(parents=True, exist_ok=True)
+        for name in RECORDS:
+            if (folder / name).exists():
+                shutil.copy(folder / name, destination / name)
+        for name in TRAINING_RECORDS:
+            if (folder / "train" / name).exists():
+                shutil.copy(folder / "train" / name, destination / name)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--dataset", required=True, type=Path)
+    parser.add_argument("--out", required=True, type=Path)
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
+    parser.add_argument("--states", nargs="+", default=["full"], choices=["full", "proprio"])
+    parser.add_argument("--steps", type=int, help="optimiser steps of each WOLF-VLA run (default: the preset's)")
+    parser.add_argument("--jobs", type=int, default=2, help="runs trained and evaluated at once (1 core each)")
+    parser.add_argument("--records", type=Path, metavar="DIR", help="copy the table and the records here")
+    args = parser.parse_args()
+    if args.jobs < 1 or (args.steps is not None and args.steps < 1):
+        parser.error("--jobs and --steps must be at least 1")
+    if not (args.dataset / "meta" / "info.json").exists():
+        parser.error(f"--dataset {args.dataset} is not a LeRobot dataset (no meta/info.json)")
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    started = time.time()
+    from wolfvla.policy.vla.cache import build_feature_cache
+
+    build_feature_cache(args.dataset, 3, args.out / "cache", workers=2)  # once, before the runs share it
+    reference(args.out, args.dataset, "expert", workers=2)  # solves and caches every reference once
+    with ThreadPoolExecutor(args.jobs) as pool:
+        futures = [pool.submit(reference, args.out, args.dataset, "clone")]
+        futures += [pool.submit(vla, args.out, args.dataset, state, seed, args.steps)
+                    for state in args.states for seed in args.seeds]
+        for future in futures:
+            print(f"done: {future.result()}", file=sys.stderr)
+    path = write_table(args.out, "benchmarks/vla_small.py " + " ".join(sys.argv[1:]))
+    print(path.read_text())
+    if args.records:
+        publish(args.out, args.records)
+    print(f"wall-clock: {(time.time() - started) / 60:.1f} min", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
