@@ -216,26 +216,34 @@ RECORDS = ("episodes.jsonl", "protocol.json", "aggregate.csv", "summary.json")
 TRAINING_RECORDS = ("wolfvla_train.json", "train_log.csv")
 
 
-def publish(out: Path, records: Path) -> None:
-    """Copy ``vla_probe.md`` and each finished run's records (no checkpoints) to
-    ``records/vla_probe.md`` and ``records/vla_probe/<run>/seed<S>/``."""
+def publish_records(table: Path, runs: list[Path], out: Path, records: Path, subdir: str = "") -> None:
+    """Copy ``table`` to ``records/<its name>`` (keeping the hand-written notes after the
+    marker) and each finished run's records (no checkpoints) to ``records/<subdir>/<run>``,
+    the run's path taken relative to ``out``."""
     import shutil
 
     records.mkdir(parents=True, exist_ok=True)
-    table, target = (out / "vla_probe.md").read_text(), records / "vla_probe.md"
-    notes = target.read_text().partition(NOTES)[2] if target.exists() and NOTES in target.read_text() else ""
-    target.write_text(table + (f"\n{NOTES}{notes}" if notes else ""))  # the hand-written reading survives
-    for folder in sorted(p.parent for p in out.glob("*/*/aggregate.csv")) + [out / "expert"]:
+    target = records / table.name
+    notes = target.read_text().partition(NOTES)[2] if target.exists() else ""
+    target.write_text(table.read_text() + (f"\n{NOTES}{notes}" if notes else ""))  # the reading survives
+    for folder in runs:
         if not (folder / "aggregate.csv").exists():
             continue
-        target = records / "vla_probe" / folder.relative_to(out)
-        target.mkdir(parents=True, exist_ok=True)
+        destination = records / subdir / folder.relative_to(out)
+        destination.mkdir(parents=True, exist_ok=True)
         for name in RECORDS:
             if (folder / name).exists():
-                shutil.copy(folder / name, target / name)
+                shutil.copy(folder / name, destination / name)
         for name in TRAINING_RECORDS:
             if (folder / "train" / name).exists():
-                shutil.copy(folder / "train" / name, target / name)
+                shutil.copy(folder / "train" / name, destination / name)
+
+
+def publish(out: Path, records: Path) -> None:
+    """``vla_probe.md`` and every evaluated run to ``records/vla_probe.md`` and
+    ``records/vla_probe/<run>/seed<S>/``."""
+    runs = sorted(p.parent for p in out.glob("*/*/aggregate.csv")) + [out / "expert"]
+    publish_records(out / "vla_probe.md", runs, out, records, "vla_probe")
 
 
 def main() -> None:

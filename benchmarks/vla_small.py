@@ -21,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from vla_probe import NOTES, RECORDS, TRAINING_RECORDS, commit, run_logged, trained, wolfvla  # noqa: E402
+from vla_probe import commit, publish_records, run_logged, trained, wolfvla  # noqa: E402
 
 PROTOCOL = ("--preset", "small")
 FAMILIES = ("walk_forward", "side_walk", "turn", "walk_around", "stairs_up", "stairs_up_down", "squat")
@@ -113,23 +113,9 @@ def write_table(out: Path, command: str) -> Path:
 
 
 def publish(out: Path, records: Path) -> None:
-    """The table (keeping hand-written notes after the marker) and every finished run's records."""
-    import shutil
-
-    records.mkdir(parents=True, exist_ok=True)
-    target = records / "vla_small.md"
-    notes = target.read_text().partition(NOTES)[2] if target.exists() else ""
-    target.write_text((out / "vla_small.md").read_text() + (f"\n{NOTES}{notes}" if notes else ""))
-    for aggregate in sorted(out.glob("*/aggregate.csv")) + sorted(out.glob("*/seed*/aggregate.csv")):
-        folder = aggregate.parent
-        destination = records / folder.relative_to(out)
-        destination.mkdir(parents=True, exist_ok=True)
-        for name in RECORDS:
-            if (folder / name).exists():
-                shutil.copy(folder / name, destination / name)
-        for name in TRAINING_RECORDS:
-            if (folder / "train" / name).exists():
-                shutil.copy(folder / "train" / name, destination / name)
+    """``vla_small.md`` and every evaluated run's records into ``records``."""
+    runs = sorted(out.glob("*/aggregate.csv")) + sorted(out.glob("*/seed*/aggregate.csv"))
+    publish_records(out / "vla_small.md", [p.parent for p in runs], out, records)
 
 
 def main() -> None:
