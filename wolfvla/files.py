@@ -1,12 +1,14 @@
 """Writing files so that a reader never sees half of one: to a temporary name beside it,
-then renamed over it (atomic on one file system); and reading the one file that grows
-line by line instead (a JSON-lines log a kill may have cut short)."""
+then renamed over it (atomic on one file system); reading the one file that grows line
+by line instead (a JSON-lines log a kill may have cut short); and numpy values in JSON."""
 
 from __future__ import annotations
 
 import json
 import os
 from pathlib import Path
+
+import numpy as np
 
 
 def write_text_atomically(path: Path | str, text: str) -> Path:
@@ -34,3 +36,13 @@ def read_json_lines(path: Path | str) -> list[dict]:
         except json.JSONDecodeError:
             break
     return records
+
+
+def json_default(value):
+    """``json.dumps(..., default=json_default)`` for numpy values: arrays as lists,
+    scalars as Python numbers."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return value.item()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")

@@ -334,11 +334,11 @@ def test_validate_reports_problems(tiny_dataset, tmp_path):
 
 
 def test_resume_refuses_a_staging_area_of_another_ocp(tmp_path, monkeypatch):
-    from wolfvla import generate as generate_module
+    from wolfvla.generate import staging
 
     out = tmp_path / "ds"
-    generate_module.prepare(out, MINI, resume=False)
-    generate_module.check_output(out, MINI, resume=True)  # same OCP: resumable
-    monkeypatch.setattr(generate_module, "ocp_fingerprint", lambda: "another-ocp")
+    staging.prepare(out, MINI, resume=False)
+    staging.check_output(out, MINI, resume=True)  # same OCP: resumable
+    monkeypatch.setattr(staging, "ocp_fingerprint", lambda: "another-ocp")
     with pytest.raises(ValueError, match="OCP version"):
-        generate_module.check_output(out, MINI, resume=True)
+        staging.check_output(out, MINI, resume=True)
