@@ -36,7 +36,9 @@ class OCPConfig:
         feedback that tracks the plan in physics.
     position_margin: rad kept free at each joint limit; velocity_fraction likewise.
     stance_bias: single-support CoM target, from the feet midpoint toward the stance sole
-        (FACTS.md: about 0.7; with a midline target RH5 falls in physics).
+        (0.7: with a midline target a prototype's plan kept the centre of pressure at the
+        edge of the 8 cm wide foot and RH5 fell in physics; compare with
+        ``benchmarks/ocp_robustness.py --config '{"stance_bias": 0.0}'``).
     contact_gains: Baumgarte gains (position, velocity) of the contact constraints.
     """
 

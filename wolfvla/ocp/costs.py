@@ -56,8 +56,8 @@ class PostureWeights:
     """Per-coordinate weights of the posture (q) and velocity (v) regularisation.
 
     Base position is left free (the CoM and feet terms place it); base roll/pitch are
-    held upright; the torso and arms are stiffer than the legs (FACTS.md: soft torso
-    weights let the torso pitch 44 degrees and the camera look at the floor).
+    held upright; the torso and arms are stiffer than the legs (with soft torso weights a
+    prototype's torso pitched 44 degrees and the head camera looked at the floor).
     """
 
     base_position: float = 0.0

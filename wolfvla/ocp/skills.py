@@ -1,9 +1,11 @@
 """Skills: each task family is a parameter dataclass that writes a phase plan.
 
 All plans start from the standing robot with its feet midpoint at the origin, facing
-+x (the scenes place targets relative to that). Footsteps respect what RH5 can do
-(FACTS.md): at most 45 degrees of yaw per step pair, stairs of at most 0.20 m rise,
-both feet on every tread (step-to gait on stairs).
++x (the scenes place targets relative to that). Footsteps respect what RH5 can do: at
+most 45 degrees of yaw per step pair (its hip yaw range is +-0.73 rad, its torso yaw
+effort 23 Nm, ``robots/rh5/rh5.xml``), stairs of at most 0.20 m rise (the knees reach
+their 325 Nm limit there; ``wolfvla.ocp.terrain.Staircase`` refuses higher ones,
+``tests/ocp/test_skills.py``), both feet on every tread (step-to gait on stairs).
 """
 
 from __future__ import annotations

@@ -20,7 +20,9 @@ from wolfvla.trajectory import Trajectory
 def ocp_fingerprint() -> str:
     """A digest of everything that shapes a solution (the OCP and robot code, the model
     file): caches of solved motions key on it, so a changed weight or phase design
-    never serves a motion solved under the old one."""
+    never serves a motion solved under the old one. The code counts as what it does: its
+    docstrings, comments and layout are left out, so a corrected sentence keeps the
+    solved references and a resumable generation valid."""
     import hashlib
     from pathlib import Path
 
@@ -32,8 +34,22 @@ def ocp_fingerprint() -> str:
     digest = hashlib.sha1()
     for path in files:
         digest.update(path.name.encode())
-        digest.update(path.read_bytes())
+        digest.update(code_without_prose(path.read_text()).encode() if path.suffix == ".py" else path.read_bytes())
     return digest.hexdigest()[:12]
+
+
+def code_without_prose(source: str) -> str:
+    """Python source as it runs: parsed (comments and layout go) with every module, class
+    and function docstring removed, printed back."""
+    import ast
+
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and node.body \
+                and isinstance(node.body[0], ast.Expr) and isinstance(node.body[0].value, ast.Constant) \
+                and isinstance(node.body[0].value.value, str):
+            node.body = node.body[1:] or [ast.Pass()]
+    return ast.unparse(tree)
 
 
 @lru_cache(maxsize=4)
