@@ -17,9 +17,16 @@ def test_docstrings_and_comments_do_not_count_code_does():
 
 
 def test_the_fingerprint_reads_the_ocp_code_without_its_prose(monkeypatch):
-    import wolfvla.ocp.synthesize as synthesize
+    import sys
 
+    module = sys.modules[ocp_fingerprint.__module__]  # wolfvla.ocp.synthesize (the package's name is a function)
     first = ocp_fingerprint()
-    assert first == ocp_fingerprint() and len(first) == 12
-    monkeypatch.setattr(synthesize, "code_without_prose", lambda source: source + "\nX = 1")
-    assert ocp_fingerprint() != first  # every .py file's code enters the digest
+    assert len(first) == 12
+    monkeypatch.setattr(module, "code_without_prose", lambda source: source + "\nX = 1")
+    ocp_fingerprint.cache_clear()
+    try:
+        assert ocp_fingerprint() != first  # every .py file's code enters the digest
+    finally:
+        monkeypatch.undo()
+        ocp_fingerprint.cache_clear()
+    assert ocp_fingerprint() == first
