@@ -271,11 +271,15 @@ def main() -> None:
             folder = future.result()
             s = summary(folder)
             print(f"{'/'.join(map(str, spec))}: {s['success']}/{s['n']} succeeded, {s['fell']} fell", file=sys.stderr)
-    path = write_table(args.out, args.rungs, args.states, args.seeds)
-    print(path.read_text())
-    if args.records:
-        publish(args.out, args.records)
-    print(f"probe wall-clock: {(time.time() - started) / 60:.1f} min", file=sys.stderr)
+    report(write_table(args.out, args.rungs, args.states, args.seeds),
+           lambda: publish(args.out, args.records) if args.records else None, started)
+
+
+def report(table: Path, publish_it, started: float) -> None:
+    """Print the table, publish it (and the records) where asked, and say the wall-clock."""
+    print(table.read_text())
+    publish_it()
+    print(f"wall-clock: {(time.time() - started) / 60:.1f} min", file=sys.stderr)
 
 
 if __name__ == "__main__":

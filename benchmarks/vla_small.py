@@ -21,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from vla_probe import commit, publish_records, run_logged, trained, wolfvla  # noqa: E402
+from vla_probe import commit, publish_records, report, run_logged, trained, wolfvla  # noqa: E402
 
 PROTOCOL = ("--preset", "small")
 FAMILIES = ("walk_forward", "side_walk", "turn", "walk_around", "stairs_up", "stairs_up_down", "squat")
@@ -144,11 +144,8 @@ def main() -> None:
                     for state in args.states for seed in args.seeds]
         for future in futures:
             print(f"done: {future.result()}", file=sys.stderr)
-    path = write_table(args.out, "benchmarks/vla_small.py " + " ".join(sys.argv[1:]))
-    print(path.read_text())
-    if args.records:
-        publish(args.out, args.records)
-    print(f"wall-clock: {(time.time() - started) / 60:.1f} min", file=sys.stderr)
+    report(write_table(args.out, "benchmarks/vla_small.py " + " ".join(sys.argv[1:])),
+           lambda: publish(args.out, args.records) if args.records else None, started)
 
 
 if __name__ == "__main__":
