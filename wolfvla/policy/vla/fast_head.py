@@ -87,7 +87,7 @@ class VisionLanguageSummary(nn.Module):
                 if vision_channels else None
             self.language = AttentionPool(language_dim, out)
             self.dim = width * (1 + self.frames)
-        self.dropout = nn.Dropout(dropout) if mode in ("narrow", "gated") else nn.Identity()
+        self.dropout = nn.Dropout(dropout) if mode == "narrow" else nn.Identity()  # the gated path builds it narrow
 
     def forward(self, vision: Tensor | None, language: Tensor,
                 language_mask: Tensor) -> tuple[Tensor, Tensor | None]:
@@ -111,7 +111,7 @@ class FlowMLP(nn.Module):
     """Velocity (or, for the regression head, the actions) [B, H, A] of a noisy chunk."""
 
     def __init__(self, action_dim: int, horizon: int, condition_dim: int, summary_dim: int, width: int,
-                 layers: int, gated: bool, film: str = "time+condition"):
+                 layers: int, gated: bool, film: str = "none"):
         super().__init__()
         self.horizon, self.action_dim, self.gated, self.film_mode = horizon, action_dim, gated, film
         concat = 0 if gated else summary_dim
