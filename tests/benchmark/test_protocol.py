@@ -86,6 +86,43 @@ class SpyPolicy:
         self.seen.append(("reference", reference))
 
 
+class LazyNoisePolicy:
+    """A checkpoint's shape: it loads on its first reset (building a network draws from
+    torch) and acts with torch's noise (a flow policy's starting noise)."""
+
+    name, needs_images, sees_reference = "lazy-noise", False, False
+
+    def __init__(self):
+        self.loaded, self.actions = False, []
+
+    def reset(self, observation):
+        import torch
+
+        if not self.loaded:
+            torch.randn(1000)  # the network's initialisation
+            self.loaded = True
+        self.actions.append([])
+
+    def act(self, observation):
+        import torch
+
+        action = 0.3 * torch.randn(25).numpy()
+        self.actions[-1].append(action)
+        return action
+
+
+def test_an_episode_draws_the_same_noise_first_in_its_process_or_later(references):
+    spec = episode_specs(get_benchmark("tiny", families=("squat",)))[0]
+    config = get_benchmark("tiny")
+    fresh, warm = LazyNoisePolicy(), LazyNoisePolicy()
+    run_episode(fresh, spec, config, references)
+    run_episode(warm, episode_specs(get_benchmark("tiny", families=("turn",)))[0], config, references)
+    run_episode(warm, spec, config, references)  # loaded already: no draws at its reset
+    first, later = fresh.actions[0], warm.actions[1]
+    assert len(first) == len(later)
+    np.testing.assert_array_equal(np.array(first), np.array(later))
+
+
 def test_a_learned_policy_sees_only_its_observation(references):
     policy = SpyPolicy()
     spec = episode_specs(get_benchmark("tiny", families=("walk_forward",)))[0]

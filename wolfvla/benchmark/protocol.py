@@ -30,6 +30,7 @@ from tqdm import tqdm
 from wolfvla.benchmark.metrics import ROM_METRICS, rom_normaliser, step_roms
 from wolfvla.files import read_json_lines, write_text_atomically
 from wolfvla.ocp.skills import SKILLS
+from wolfvla.policy.seeding import seed_sampling
 from wolfvla.scene.tasks import HORIZONS
 from wolfvla.task.pushes import PushConfig
 from wolfvla.task.references import DEFAULT_DIR, ReferenceCache, evaluation_task
@@ -226,16 +227,6 @@ def reference_normaliser(config: BenchmarkConfig, cache: ReferenceCache, workers
 
 
 # -- one episode ---------------------------------------------------------------------------------
-def seed_sampling(seed: int) -> None:
-    """Seed torch's global generator (a flow policy's starting noise, dropout) from the
-    episode's seed, so that a stochastic policy's episode is the same in any process and
-    in any order: the protocol stays reproducible, episode by episode."""
-    import sys
-
-    if "torch" in sys.modules:
-        sys.modules["torch"].manual_seed(seed)
-
-
 def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: ReferenceCache,
                 training: dict[str, list[dict]] | None = None) -> dict:
     from wolfvla.benchmark.unseen import nearest_training_distance
@@ -252,8 +243,8 @@ def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: 
     episode = env.episode_record()  # the examiner's: never handed to a learned policy
     if getattr(policy, "sees_reference", False):
         policy.give_reference(episode.reference)
+    policy.reset(observation)  # first, since a checkpoint loads here (its init draws from torch)
     seed_sampling(spec.scene_seed + 100_000_000 * config.sampling_seed)
-    policy.reset(observation)
     terminated = truncated = False
     while not (terminated or truncated):
         observation, _, terminated, truncated, info = env.step(policy.act(observation))
