@@ -70,6 +70,8 @@ RUNGS = {r.name: r for r in [
          why="the narrow summary, each sample reading its frame or one of 3 cropped, jittered views"),
     Rung("vl_variational", "vl_narrow", {"vl_path": "variational"},
          why="the narrow summary as a Gaussian sample, each nat priced in the loss (an information bottleneck)"),
+    Rung("vl_task", "state_numbers", {"vl_path": "task"}, image=True,
+         why="+ vision, language and numbers only as a cross-fitted estimate of the goal's offset (4 values)"),
     Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
     Rung("wolfvla_film", "wolfvla", {"film": "time+condition"},
          why="the defaults + FiLM of every layer by [time, conditioning]"),

@@ -350,7 +350,20 @@ def test_language_ablations_train_on_the_altered_texts(tiny_vla, tmp_path, mode,
         TrainSettings(instruction="paraphrased")
 
 
-def test_augmented_views_are_cached_once_and_trained_on(tiny_vla, tmp_path):
+@pytest.fixture(scope="module")
+def two_scenes(tmp_path_factory):
+    """A squat and a turn plan, their nominal rollouts only: frames of two scenes, a twentieth
+    of the tiny dataset's (every refresh frame is encoded, clean and perturbed)."""
+    from wolfvla.generate import DatasetConfig, generate
+
+    root = tmp_path_factory.mktemp("two_scenes") / "ds"
+    config = DatasetConfig(families=("squat", "turn"), plans_per_family=1, perturbed_per_plan=0, horizon="S",
+                           repo_id="wolfvla/two_scenes")
+    assert generate(config, root, workers=2, progress=False)["episodes"] == 2
+    return root
+
+
+def test_augmented_views_are_cached_once_and_trained_on(two_scenes, tmp_path):
     """vision_augmentation=1: one perturbed view per refresh frame, beside the vision cache,
     the same rows; a second run reuses it; training reads it."""
     import json
@@ -359,8 +372,7 @@ def test_augmented_views_are_cached_once_and_trained_on(tiny_vla, tmp_path):
     from wolfvla.policy.vla.cache import build_feature_cache
     from wolfvla.policy.vla.train import TrainSettings, train_vla
 
-    dataset, cache_dir = tiny_vla["dataset"], tmp_path / "cache"
-    shutil.copytree(tiny_vla["cache"], cache_dir)
+    dataset, cache_dir = two_scenes, tmp_path / "cache"
     small = {k: v for k, v in SMALL.items() if k != "image_size"}
     train_vla(dataset, tmp_path / "run", TrainSettings(steps=2, log_every=1), {**small, "vision_augmentation": 1},
               progress=False, cache_dir=cache_dir)

@@ -114,8 +114,10 @@ def load_pairs(dataset: Path | str, nominal_only: bool = False) -> tuple[np.ndar
 
 
 def train_clone(dataset: Path | str, config: CloneConfig = CloneConfig(), out: Path | str | None = None,
-                progress: bool = False) -> ClonePolicy:
-    """Regress the recorded actions on the features (MSE), on the CPU in about a minute."""
+                progress: bool = False, init: ClonePolicy | None = None) -> ClonePolicy:
+    """Regress the recorded actions on the features (MSE), on the CPU in about a minute.
+    ``init``: continue from that clone's weights and normaliser (a DAgger round that
+    continues rather than starts over); its width and depth must be the config's."""
     from tqdm import tqdm
 
     x, y, table = load_pairs(dataset, config.nominal_only)
@@ -125,9 +127,15 @@ def train_clone(dataset: Path | str, config: CloneConfig = CloneConfig(), out: P
     # unit scale: dividing by ~0 would turn a small difference at evaluation into a huge input
     x_std = np.where(x.std(0) < 1e-3, 1.0, x.std(0)).astype(np.float32)
     stats = {"x_mean": x.mean(0), "x_std": x_std, "y_mean": y.mean(0), "y_std": y.std(0) + 1e-6}
+    net = _MLP(x.shape[1], y.shape[1], config.width, config.depth)
+    if init is not None:
+        if (init.config.width, init.config.depth) != (config.width, config.depth):
+            raise ValueError(f"cannot continue a {init.config.depth} x {init.config.width} clone as "
+                             f"{config.depth} x {config.width}")
+        stats = {k: np.array(v) for k, v in init.stats.items()}  # the scales its weights learned under
+        net.load_state_dict(init.net.state_dict())
     xn = torch.from_numpy((x - stats["x_mean"]) / stats["x_std"])
     yn = torch.from_numpy((y - stats["y_mean"]) / stats["y_std"])
-    net = _MLP(x.shape[1], y.shape[1], config.width, config.depth)
     optimiser = torch.optim.Adam(net.parameters(), lr=config.lr)
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, config.steps)
     losses = []

@@ -70,20 +70,32 @@ class Goal:
         return cls(family, x, y, heading, height)
 
 
-def features(state: np.ndarray, goal: Goal) -> np.ndarray:
-    """The clone's inputs for a batch of states (N x 63) and one goal."""
-    state = np.atleast_2d(state)
+def _roll_pitch_yaw(state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     qx, qy, qz, qw = state[:, 3], state[:, 4], state[:, 5], state[:, 6]
     roll = np.arctan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy))
     pitch = np.arcsin(np.clip(2 * (qw * qy - qz * qx), -1, 1))
     yaw = np.arctan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+    return roll, pitch, yaw
+
+
+def goal_in_base_frame(state: np.ndarray, goal: Goal) -> np.ndarray:
+    """[N, 4]: the goal's offset in the base frame (x, y) and the sine and cosine of the
+    heading error: how far the task still is, which needs the world pose (N x 63 states)."""
+    state = np.atleast_2d(state)
+    _, _, yaw = _roll_pitch_yaw(state)
     dx, dy = goal.x - state[:, 0], goal.y - state[:, 1]
     c, s = np.cos(yaw), np.sin(yaw)
-    local = np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)
     error = goal.heading - yaw
+    return np.stack([c * dx + s * dy, -s * dx + c * dy, np.sin(error), np.cos(error)], axis=1)
+
+
+def features(state: np.ndarray, goal: Goal) -> np.ndarray:
+    """The clone's inputs for a batch of states (N x 63) and one goal."""
+    state = np.atleast_2d(state)
+    roll, pitch, _ = _roll_pitch_yaw(state)
     family = np.zeros((len(state), len(FAMILIES)))
     family[:, FAMILIES.index(goal.family)] = 1.0
     return np.column_stack([
-        state[:, 2], roll, pitch, state[:, 7:32], state[:, 32:63], local, np.sin(error), np.cos(error),
+        state[:, 2], roll, pitch, state[:, 7:32], state[:, 32:63], goal_in_base_frame(state, goal),
         np.full(len(state), goal.height), family,
     ]).astype(np.float32)

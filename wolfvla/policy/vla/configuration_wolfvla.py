@@ -29,7 +29,7 @@ from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 EXPERTS = ("mlp", "dit")
 HEADS = ("flow", "regression")
 STATE_ENCODINGS = ("raw", "clone")
-VL_PATHS = ("none", "wide", "narrow", "gated", "variational")
+VL_PATHS = ("none", "wide", "narrow", "gated", "variational", "task")
 FILMS = ("time+condition", "time", "none")
 STATE_CONDITIONING = ("token", "token+adaln")
 TIME_SCHEDULES = ("beta", "uniform")
@@ -80,6 +80,13 @@ class WolfVLAConfig(PreTrainedConfig):
     only what lowers the loss by more than that, e.g. the family, and not the few nats
     that would name one of 20 training episodes; the head is trained under the noise
     that stands for "no information", so an unseen scene's summary cannot throw it).
+    ``task`` (vision, language and the tags' numbers only as an estimate of how far the
+    task still is: the goal's offset in the base frame and the heading error, four values
+    regressed on what the full state says in training, ``task_width`` wide, ``task_steps``
+    steps of batch 256; the head trains on estimates cross-fitted over ``task_folds``
+    groups of plans, each made by an estimator that never saw its plan, so in training the
+    estimate is as wrong as it will be on an unseen task and the head learns how far to
+    trust it; closed loop it reads the estimator fitted on every plan).
     The tanh gate alone did not do that on the probe: its penalty bounds the gate, not the
     projection behind it, which grows instead (25/40 over two seeds, 4 falls, the gates
     at |0.2| after training; ``benchmarks/results/vla_probe.md``).
@@ -114,6 +121,9 @@ class WolfVLAConfig(PreTrainedConfig):
     vl_gate_penalty: float = 1e-3
     vl_warmup_fraction: float = 0.5
     vl_information_cost: float = 0.03
+    task_width: int = 256
+    task_folds: int = 5
+    task_steps: int = 1500
     instruction_resampling: bool = True
     instruction_phrasings: int = 24
     vision_augmentation: int = 0
@@ -166,6 +176,8 @@ class WolfVLAConfig(PreTrainedConfig):
             self.optimizer_lr = 1e-3 if self.expert == "mlp" else 1e-4
         if self.vl_width < 1 or not 0.0 <= self.vl_dropout < 1.0 or not 0.0 <= self.vl_warmup_fraction < 1.0:
             raise ValueError("need vl_width >= 1, 0 <= vl_dropout < 1 and 0 <= vl_warmup_fraction < 1")
+        if self.task_width < 1 or self.task_folds < 2 or self.task_steps < 1:
+            raise ValueError("need task_width >= 1, task_folds >= 2 and task_steps >= 1")
         if self.vl_information_cost < 0:
             raise ValueError(f"vl_information_cost must be >= 0, got {self.vl_information_cost}")
         if self.mlp_width < 1 or self.mlp_layers < 1 or self.instruction_phrasings < 1 or self.vision_augmentation < 0:

@@ -17,7 +17,9 @@ of the probe; ``benchmarks/results/vla_probe.md``). The head reads
   ``gated`` (the narrow summary added to every layer through a tanh gate that starts
   at zero, is penalised, and stays shut while the state path learns first) or
   ``variational`` (the narrow summary as a Gaussian sample whose nats the loss pays for:
-  a variational information bottleneck, Alemi et al. 2017).
+  a variational information bottleneck, Alemi et al. 2017) or ``task`` (vision and
+  language only as an estimate of the goal's offset, regressed on the full state's and
+  cross-fitted over the training plans: ``TaskEstimator``).
 
 By default the conditioning enters by concatenation at the input only (``film="none"``:
 the plain MLP over [noisy chunk, time, conditioning], the prototype that walked: 20/20 on
@@ -105,6 +107,48 @@ class VisionLanguageSummary(nn.Module):
         if self.training:
             return mean + torch.randn_like(mean) * (0.5 * log_var).exp(), nats
         return mean, nats
+
+
+TASK_DIM = 4  # the goal's offset in the base frame (x, y) and the heading error's sine and cosine
+TASK_PROJECTION = 32
+
+
+class TaskEstimator(nn.Module):
+    """``vl_path="task"``: vision and language reach the head only as an estimate of how far
+    the task still is (``TASK_DIM`` values, standardised), learnt by regression on what the
+    full state says in training (``processor_clone.goal_in_base_frame``). The head cannot
+    read an episode's name from four numbers that must predict the goal, and with the world
+    pose gone (``--state proprio``) the estimate is the only word on progress.
+
+    Inputs: each refresh frame's pooled cells (LayerNorm, projected), the instruction's
+    masked-mean token states (projected) and the tags' numbers (standardised as the head's).
+    Trained apart from the head (``task_path.fit_task_path``): the head's loss never shapes it."""
+
+    def __init__(self, vision_channels: int | None, frames: int, language_dim: int, numeric_dim: int,
+                 width: int):
+        super().__init__()
+        self.arguments = (vision_channels, frames, language_dim, numeric_dim, width)  # a fresh twin's
+        # each frame's 1280 pooled channels and the 384 word values projected to a few
+        # first: the regression then costs a fifth of a full-width first layer
+        self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Linear(vision_channels, TASK_PROJECTION)) \
+            if vision_channels else None
+        self.words = nn.Linear(language_dim, TASK_PROJECTION)
+        inputs = TASK_PROJECTION * (1 + (frames if vision_channels else 0)) + numeric_dim
+        self.net = nn.Sequential(nn.Linear(inputs, width), nn.ReLU(), nn.Linear(width, width), nn.ReLU(),
+                                 nn.Linear(width, TASK_DIM))
+
+    def forward(self, vision: Tensor | None, language: Tensor, language_mask: Tensor,
+                numeric: Tensor | None) -> Tensor:
+        return self.from_pooled(vision, masked_mean(language, language_mask), numeric)
+
+    def from_pooled(self, vision: Tensor | None, words: Tensor, numeric: Tensor | None) -> Tensor:
+        """The estimate from the words already averaged ([B, 384]: fitting reads them per text)."""
+        parts = [self.words(words)]
+        if self.vision is not None:
+            parts.append(self.vision(vision).flatten(1))
+        if numeric is not None:
+            parts.append(numeric)
+        return self.net(torch.cat(parts, dim=-1))
 
 
 class FlowMLP(nn.Module):

@@ -26,13 +26,14 @@ from lerobot.utils.constants import ACTION, OBS_STATE
 
 from wolfvla.policy.vla import flow
 from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
-from wolfvla.policy.vla.fast_head import FlowMLP, VisionLanguageSummary
+from wolfvla.policy.vla.fast_head import TASK_DIM, FlowMLP, TaskEstimator, VisionLanguageSummary
 from wolfvla.policy.vla.networks import ActionExpert, VisionLanguageTokens
 
 VISION_CHANNELS, LANGUAGE_DIM = 1280, 384
 # batch keys the feature cache provides in place of raw images and task strings
 VISION_FEATURES, LANGUAGE_STATES, LANGUAGE_MASK, NUMERIC_TAGS, CLONE_FEATURES = (
     "vision_features", "language_states", "language_mask", "numeric_tags", "clone_features")
+TASK_ESTIMATE = "task_estimate"  # vl_path=task: the cross-fitted estimate a training sample reads
 
 
 def vision_cells(image_size: int) -> int:
@@ -79,6 +80,15 @@ def clone_features(raw_states: np.ndarray, texts: list[str]) -> np.ndarray:
     return np.concatenate([features(s, Goal.from_instruction(t)) for s, t in zip(raw_states, texts)])
 
 
+def goal_offsets(raw_states: np.ndarray, texts: list[str]) -> np.ndarray:
+    """[N, 4] what the full state says of how far each state's task still is (the goal's
+    offset in the base frame and the heading error; ``vl_path="task"``'s regression target)."""
+    from wolfvla.policy.clone.processor_clone import Goal, goal_in_base_frame
+
+    goals = {t: Goal.from_instruction(t) for t in dict.fromkeys(texts)}
+    return np.concatenate([goal_in_base_frame(s, goals[t]) for s, t in zip(raw_states, texts)]).astype(np.float32)
+
+
 def clone_feature_dim() -> int:
     return clone_features(np.eye(1, 63, 6), ["Walk forward."]).shape[1]
 
@@ -94,6 +104,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
         state_dim = config.robot_state_feature.shape[0]
         action_dim = config.action_feature.shape[0]
         numeric_dim = 2 * config.numeric_tag_frequencies + 2 if config.numeric_tags else None
+        self.summary = self.task = None  # the fast head's VL summary or task estimator, when it has one
         if config.expert == "dit":
             self.vl = VisionLanguageTokens(
                 config.hidden_dim, VISION_CHANNELS, vision_cells(config.image_size), len(config.frame_offsets),
@@ -128,14 +139,17 @@ class WolfVLAPolicy(PreTrainedPolicy):
             self.register_buffer("numeric_mean", torch.zeros(4 * numeric_dim))
             self.register_buffer("numeric_std", torch.ones(4 * numeric_dim))
             condition += 4 * numeric_dim
-        self.summary = None
-        if config.vl_path != "none":
+        if config.vl_path == "task":
+            self.task = TaskEstimator(VISION_CHANNELS if config.uses_images else None, len(config.frame_offsets),
+                                      LANGUAGE_DIM, 4 * numeric_dim if numeric_dim else 0, config.task_width)
+        elif config.vl_path != "none":
             self.summary = VisionLanguageSummary(config.vl_path if config.vl_path in ("wide", "variational")
                                                  else "narrow",
                                                  VISION_CHANNELS if config.uses_images else None,
                                                  len(config.frame_offsets), LANGUAGE_DIM, config.vl_width,
                                                  config.vl_dropout)
-        self.head = FlowMLP(action_dim, config.chunk_size, condition, self.summary.dim if self.summary else 0,
+        summary_dim = self.summary.dim if self.summary else TASK_DIM if self.task else 0
+        self.head = FlowMLP(action_dim, config.chunk_size, condition, summary_dim,
                             config.mlp_width, config.mlp_layers, gated=config.vl_path == "gated", film=config.film)
 
     def set_numeric_statistics(self, mean: np.ndarray, std: np.ndarray) -> None:
@@ -273,8 +287,10 @@ class WolfVLAPolicy(PreTrainedPolicy):
         """The per-refresh context: the DiT's (VL tokens, mask), or the MLP's (summary, nats
         it carries per sample: None but for ``variational``) (both None without a VL path). From cached features when the batch has them, else from
         the encoders; ``history`` (closed loop) keeps this episode's refresh features."""
-        if self.config.expert == "mlp" and self.summary is None:
+        if self.config.expert == "mlp" and self.summary is None and self.task is None:
             return (None, None)
+        if self.task is not None and TASK_ESTIMATE in batch:  # training: the cross-fitted estimate
+            return (batch[TASK_ESTIMATE], None)
         vision = batch.get(VISION_FEATURES)
         if vision is None and self.config.uses_images:
             vision = self._encode_frames(batch[self.config.image_key], history)
@@ -285,11 +301,22 @@ class WolfVLAPolicy(PreTrainedPolicy):
         if self.config.expert == "mlp":
             if vision is not None and vision.dim() == 5:  # [B, F, C, h, w] maps -> pooled cells
                 vision = vision.float().mean(dim=(-2, -1))
+            if self.task is not None:
+                return (self.estimate_task(vision, language, language_mask, batch), None)
             return self.summary(vision.float() if vision is not None else None, language.float(),
                                 language_mask.bool())
         numeric = self._numeric(batch) if self.config.numeric_tags else None
         return self.vl(vision.float() if vision is not None else None, language.float(), language_mask.bool(),
                        numeric)
+
+    def estimate_task(self, vision: Tensor | None, language: Tensor, language_mask: Tensor, batch: dict) -> Tensor:
+        """``vl_path="task"``: the estimator's [B, 4] (standardised) from pooled vision [B, F, C],
+        the instruction's token states and the tags' numbers standardised as the head reads them."""
+        numeric = None
+        if self.config.numeric_tags:
+            numeric = (self._numeric(batch).flatten(1).float() - self.numeric_mean) / self.numeric_std
+        return self.task(vision.float() if vision is not None else None, language.float(), language_mask.bool(),
+                         numeric)
 
     def _encode_frames(self, images: Tensor, history: deque | None) -> Tensor:
         """[B, F, C, h, w]: a stacked frame history (training) or this frame plus the buffered ones."""

@@ -25,7 +25,7 @@ from wolfvla.dataset.writer import read_episodes_table
 from wolfvla.policy.vla.cache import FeatureCache, refresh_row
 from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
 from wolfvla.policy.vla.modeling_wolfvla import (CLONE_FEATURES, LANGUAGE_MASK, LANGUAGE_STATES, NUMERIC_TAGS,
-                                                 VISION_FEATURES)
+                                                 TASK_ESTIMATE, VISION_FEATURES)
 
 NORMALISER_EPS = 1e-8  # LeRobot's NormalizerProcessorStep adds it to the std
 
@@ -109,6 +109,12 @@ class CachedSamples:
         if config.expert == "mlp" and config.state_encoding == "clone":  # from q, v before any state mode
             from wolfvla.policy.vla.modeling_wolfvla import clone_features
             self.clone = torch.from_numpy(clone_features(state, [texts[e] for e in frames["episode_index"]]))
+        self.task_labels = self.task_estimate = None
+        if config.expert == "mlp" and config.vl_path == "task":  # what the full state says, before any mode
+            from wolfvla.policy.vla.modeling_wolfvla import goal_offsets
+            self.task_labels = goal_offsets(state, [texts[e] for e in frames["episode_index"]])
+        plans = dict(zip(table["episode_index"], table["plan_id"])) if "plan_id" in table else {}
+        self.plan = np.array([plans.get(e, e) for e in frames["episode_index"]])
         if state_mode != "full":  # what the policy will observe (the dataset keeps q, v)
             from wolfvla.robot.state import state_observation
             state = np.stack([state_observation(s[:32], s[32:], state_mode) for s in state]).astype(np.float32)
@@ -165,6 +171,13 @@ class CachedSamples:
             return self.pooled[rows]
         return self.pooled[rows, torch.randint(self.pooled.shape[1], rows.shape)]
 
+    def vision_rows(self, i: np.ndarray) -> np.ndarray:
+        """[B, F] the cache rows of the refresh frames a closed-loop run would read at frames ``i``."""
+        m = self.cache.refresh_every
+        refresh = self.frame[i] - self.frame[i] % m
+        offsets = np.array(self.config.frame_offsets)
+        return refresh_row(self.vision_start[i][:, None], refresh[:, None] + offsets[None], m)
+
     def batch(self, index: torch.Tensor) -> dict[str, torch.Tensor]:
         i = index.numpy()
         steps = i[:, None] + np.arange(self.config.chunk_size)[None]
@@ -178,10 +191,7 @@ class CachedSamples:
             out[LANGUAGE_STATES] = self.language_states[rows].float()
             out[LANGUAGE_MASK] = self.language_mask[rows]
         if self.config.uses_images and (self.config.expert == "dit" or self.config.vl_path != "none"):
-            m = self.cache.refresh_every
-            refresh = self.frame[i] - self.frame[i] % m
-            offsets = np.array(self.config.frame_offsets)
-            rows = refresh_row(self.vision_start[i][:, None], refresh[:, None] + offsets[None], m)
+            rows = self.vision_rows(i)
             if self.pooled is not None:
                 out[VISION_FEATURES] = self.pooled_rows(torch.from_numpy(rows))
             else:
@@ -193,4 +203,6 @@ class CachedSamples:
             out[NUMERIC_TAGS] = self.numeric[text]
         if self.clone is not None:
             out[CLONE_FEATURES] = self.clone[i]
+        if self.task_estimate is not None:
+            out[TASK_ESTIMATE] = self.task_estimate[i]
         return out

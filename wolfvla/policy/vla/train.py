@@ -80,13 +80,9 @@ def batch_size_for(settings: TrainSettings, config) -> int:
 
 def training_text(text: str, mode: str) -> str:
     """An episode's instruction as a run of ``mode`` trains on it."""
-    if mode == "empty":
-        return ""
-    if mode == "stripped":
-        from wolfvla.instructions import strip_tags
+    from wolfvla.instructions import altered
 
-        return strip_tags(text)
-    return text
+    return altered(text, mode)
 
 
 def policy_features(dataset: Path | str, image: bool, state: str = "full") -> tuple[dict, dict]:
@@ -126,8 +122,10 @@ def _last_checkpoint(out: Path) -> Path | None:
 
 def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = TrainSettings(),
               overrides: dict | None = None, resume: bool = False, progress: bool = True,
-              cache_dir: Path | str | None = None) -> Path:
-    """Train; returns the last checkpoint's ``pretrained_model`` folder."""
+              cache_dir: Path | str | None = None, init: Path | str | None = None) -> Path:
+    """Train; returns the last checkpoint's ``pretrained_model`` folder. ``init``: a
+    ``pretrained_model`` folder whose parameters the run starts from (a DAgger round that
+    continues); the normalisation and the network's statistics buffers are this dataset's."""
     from accelerate import Accelerator
     from lerobot.common.train_utils import (get_step_checkpoint_dir, load_training_state, save_training_state,
                                             update_last_checkpoint)
@@ -188,6 +186,8 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     optimizer = build_optimizer(config, policy)
     scheduler = config.get_scheduler_preset().build(optimizer, settings.steps)
     step = 0
+    if init is not None and not (resume and previous is not None):
+        load_parameters(policy, Path(init))
     if resume and previous is not None:
         from safetensors.torch import load_model
         load_model(policy, str(previous / "pretrained_model" / "model.safetensors"))
@@ -200,6 +200,13 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
             "episodes": samples.episodes, "frames": len(samples), "batch_size": batch_size,
             "texts": len(cache.texts),
             "parameters_trained": sum(p.numel() for p in policy.parameters())}, indent=1))
+    if config.expert == "mlp" and config.vl_path == "task":  # the estimator first, apart from the head
+        from wolfvla.policy.vla.task_path import fit_task_path, load_task_estimates
+
+        if resume and previous is not None:
+            load_task_estimates(samples, out)
+        else:
+            fit_task_path(policy, samples, settings.seed, out, progress)
     policy, optimizer, scheduler = accelerator.prepare(policy, optimizer, scheduler)
     log_rows = read_log(out, up_to=step)
     clip = config.optimizer_grad_clip_norm
@@ -246,6 +253,20 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     _write_log(out, log_rows)
     plot_loss(out)
     return _last_checkpoint(out) / "pretrained_model"
+
+
+def load_parameters(policy, folder: Path) -> None:
+    """The parameters (not the buffers) of the checkpoint in ``folder``; ValueError when
+    they are not this network's."""
+    from safetensors.torch import load_file
+
+    weights = load_file(str(folder / "model.safetensors"))
+    shapes = {name: p.shape for name, p in policy.named_parameters()}
+    wrong = [n for n, shape in shapes.items() if n not in weights or weights[n].shape != shape]
+    if wrong:
+        raise ValueError(f"{folder}: not this network's weights ({len(wrong)} parameters missing or of another "
+                         f"shape, e.g. {wrong[0]})")
+    policy.load_state_dict({n: weights[n] for n in shapes}, strict=False)
 
 
 def run_observation(settings: TrainSettings, cache) -> Observation:

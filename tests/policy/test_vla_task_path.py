@@ -1,0 +1,109 @@
+"""``vl_path="task"``: vision and language reach the head only as a four-value estimate of
+how far the task still is; the head trains on cross-fitted estimates (each from an
+estimator that never saw the frame's plan), closed loop reads the policy's own estimator,
+and the head's loss never trains it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+
+from wolfvla.policy.vla.fast_head import TASK_DIM
+from wolfvla.policy.vla.modeling_wolfvla import TASK_ESTIMATE, WolfVLAPolicy, goal_offsets
+from wolfvla.policy.vla.task_path import fit_task_path, plan_folds
+
+from test_vla import small_config, synthetic_batch
+
+
+def test_plan_folds_never_split_a_plan_and_use_every_fold():
+    plans = np.repeat(np.array([f"p{k}" for k in range(7)]), 5)
+    fold = plan_folds(plans, 3, seed=0)
+    for plan in set(plans):
+        assert len(set(fold[plans == plan])) == 1
+    assert set(fold) == {0, 1, 2}
+    np.testing.assert_array_equal(fold, plan_folds(plans, 3, seed=0))  # seeded
+    with pytest.raises(ValueError, match="task_folds"):
+        plan_folds(plans, 8, seed=0)
+
+
+def test_goal_offsets_read_the_distance_still_to_go():
+    state = np.zeros((2, 63))
+    state[:, 6] = 1.0  # identity orientation
+    state[1, 0] = 0.5  # half a metre along
+    text = "Walk to the red cube <DIST>1.50 m</DIST> ahead."
+    offsets = goal_offsets(state, [text, text])
+    assert offsets.shape == (2, TASK_DIM)
+    assert offsets[0, 0] - offsets[1, 0] == pytest.approx(0.5)  # the goal came half a metre closer
+    np.testing.assert_allclose(offsets[:, 2:], [[0.0, 1.0], [0.0, 1.0]], atol=1e-6)  # facing the goal
+
+
+def test_the_head_reads_the_estimate_and_its_loss_never_trains_the_estimator():
+    torch.manual_seed(0)
+    policy = WolfVLAPolicy(small_config(vl_path="task"))
+    batch = synthetic_batch(policy.config, b=4)
+    batch = {**batch, "vision_features": batch["vision_features"].mean(dim=(-2, -1))}
+    condition = policy._condition(batch).shape[1]
+    assert policy.head.linears[0].in_features == 16 * 25 + 64 + condition + TASK_DIM
+    closed_loop, _ = policy.vision_language(batch)  # no estimate in the batch: the policy's estimator
+    assert closed_loop.shape == (4, TASK_DIM)
+    training = {**batch, TASK_ESTIMATE: torch.zeros(4, TASK_DIM)}
+    assert torch.equal(policy.vision_language(training)[0], training[TASK_ESTIMATE])
+    loss, _ = policy(training)
+    loss.backward()
+    assert all(p.grad is None for p in policy.task.parameters())
+    assert any(p.grad is not None for p in policy.head.parameters())
+
+
+class FakeSamples:
+    """What fitting reads from ``CachedSamples``: each plan has its own scene (so an
+    estimator can recognise a plan it saw), its targets a part the image shows and a
+    per-plan constant that only recognising the plan can tell."""
+
+    def __init__(self, config, plans: int = 10, frames_per_plan: int = 20, seed: int = 0):
+        rng = np.random.default_rng(seed)
+        n = plans * frames_per_plan
+        self.plan = np.repeat(np.arange(plans), frames_per_plan)
+        seen = rng.normal(size=n)  # what the image shows: a pattern's strength on a fixed scene
+        scenes, pattern = rng.normal(size=(plans, 1280)), rng.normal(size=1280)  # each plan its own scene
+        views = scenes[self.plan] + 0.3 * seen[:, None] * pattern + 0.05 * rng.normal(size=(n, 1280))
+        self.pooled = torch.from_numpy(views.astype(np.float32))  # one cache row per frame
+        hidden = rng.normal(size=plans)[self.plan]  # the plan's own, in no input
+        self.task_labels = np.stack([seen + hidden, seen, hidden, np.zeros(n)], axis=1).astype(np.float32)
+        self.choices = torch.zeros(plans, 1, dtype=torch.long)  # one text shared by all
+        self.local_episode = torch.from_numpy(self.plan)
+        self.language_states = torch.zeros(1, 3, 384)
+        self.language_mask = torch.ones(1, 3, dtype=torch.bool)
+        self.numeric = torch.zeros(1, 4, 2 * config.numeric_tag_frequencies + 2)
+        self.frames_per_row = len(config.frame_offsets)
+        self.task_estimate = None
+
+    def __len__(self) -> int:
+        return len(self.plan)
+
+    def vision_rows(self, i: np.ndarray) -> np.ndarray:
+        return np.repeat(np.asarray(i)[:, None], self.frames_per_row, axis=1)
+
+
+def test_cross_fitted_estimates_are_honest_about_what_no_input_predicts(tmp_path):
+    torch.manual_seed(0)
+    policy = WolfVLAPolicy(small_config(vl_path="task", task_steps=200, task_folds=5, task_width=32))
+    samples = FakeSamples(policy.config)
+    report = fit_task_path(policy, samples, seed=0, out=tmp_path)
+    rmse, spread = report["cross_fitted_rmse"], report["target_std"]
+    # what the image shows is learnt; the plan's constant cannot be known for a plan the
+    # estimator never saw, whereas one that saw the plan recognises its scene (below)
+    assert rmse["goal_y_m"] < 0.5 * spread["goal_y_m"]
+    assert rmse["sin_heading_error"] > 0.8 * spread["sin_heading_error"]
+    assert samples.task_estimate.shape == (len(samples), TASK_DIM)
+    assert (tmp_path / "task_estimates.npy").exists() and (tmp_path / "task_fit.json").exists()
+    # the policy's own estimator, fitted on every plan, does know their constants: what the
+    # head would have trained on without cross-fitting
+    from wolfvla.policy.vla.task_path import EstimatorInputs
+
+    with torch.no_grad():
+        own = EstimatorInputs(policy, samples)(policy.task.eval(), torch.arange(len(samples)))
+    targets = (samples.task_labels - samples.task_labels.mean(0)) / np.maximum(samples.task_labels.std(0), 1e-3)
+    in_sample = float(np.sqrt(((own[:, 2].numpy() - targets[:, 2]) ** 2).mean()))
+    cross = float(np.sqrt(((samples.task_estimate[:, 2].numpy() - targets[:, 2]) ** 2).mean()))
+    assert in_sample < 0.7 * cross

@@ -1,0 +1,131 @@
+"""Fitting ``vl_path="task"``'s estimator: vision and language regressed on how far the
+task still is, and the cross-fitted estimates the head trains on.
+
+Why cross-fitting: an estimator fitted on the training episodes is nearly exact on them
+(it can recognise each scene) and wrong on an unseen one. A head trained on its
+in-sample estimates would trust them and fail closed loop. So the plans are split into
+``task_folds`` groups; each group's frames get the estimate of an estimator fitted on
+the other groups, as wrong as an unseen task's will be, and the head learns from those how
+far to trust the estimate beside the state and the tags' numbers. Closed loop reads
+the estimator fitted on every plan (the policy's own ``task`` module).
+
+The targets are what the full state says (``goal_offsets``: the goal's offset in the base
+frame, the heading error), standardised; ``task_fit.json`` in the run folder reports the
+cross-fitted error in the targets' own units beside the spread of the targets.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from wolfvla.files import write_text_atomically
+
+BATCH, LR, WEIGHT_DECAY = 256, 1e-3, 1e-4
+ESTIMATES, REPORT = "task_estimates.npy", "task_fit.json"
+TARGETS = ("goal_x_m", "goal_y_m", "sin_heading_error", "cos_heading_error")
+
+
+def plan_folds(plans: np.ndarray, folds: int, seed: int) -> np.ndarray:
+    """[frames] fold of each frame: the distinct plans shuffled by ``seed``, dealt round
+    robin, so a plan's frames are never split (ValueError with fewer plans than folds)."""
+    unique = np.array(sorted(set(plans.tolist()), key=str))
+    if len(unique) < folds:
+        raise ValueError(f"vl_path=task cross-fits over {folds} groups of plans; the run has {len(unique)} plans "
+                         "(lower task_folds)")
+    order = np.random.default_rng(seed).permutation(len(unique))
+    fold_of = {unique[k]: i % folds for i, k in enumerate(order)}
+    return np.array([fold_of[p] for p in plans])
+
+
+class EstimatorInputs:
+    """What an estimator reads at each training frame, gathered once: the cache rows of the
+    frame's refresh views, its instruction's averaged token states and standardised tag
+    numbers (read per text row, not per sample: fitting six estimators stays minutes)."""
+
+    def __init__(self, policy, samples):
+        from wolfvla.policy.vla.fast_head import masked_mean
+
+        frames = np.arange(len(samples))
+        self.text = samples.choices[samples.local_episode, 0]  # each frame's own instruction
+        self.vision_rows = torch.from_numpy(samples.vision_rows(frames)) if samples.pooled is not None else None
+        self.pooled = samples.pooled[:, 0] if samples.pooled is not None and samples.pooled.dim() == 3 \
+            else samples.pooled  # the clean view (augmented views are the head's training only)
+        words = []
+        for start in range(0, len(samples.language_states), 1024):
+            words.append(masked_mean(samples.language_states[start:start + 1024].float(),
+                                     samples.language_mask[start:start + 1024].bool()))
+        self.words = torch.cat(words)
+        self.numeric = None
+        if policy.config.numeric_tags:
+            self.numeric = (samples.numeric.flatten(1).float() - policy.numeric_mean) / policy.numeric_std
+
+    def __call__(self, estimator, index: torch.Tensor) -> torch.Tensor:
+        text = self.text[index]
+        vision = self.pooled[self.vision_rows[index]] if self.vision_rows is not None else None
+        return estimator.from_pooled(vision, self.words[text],
+                                     self.numeric[text] if self.numeric is not None else None)
+
+
+def _fit(inputs: EstimatorInputs, estimator, frames: np.ndarray, targets: torch.Tensor, steps: int,
+         generator: torch.Generator) -> None:
+    optimizer = torch.optim.AdamW(estimator.parameters(), lr=LR, weight_decay=WEIGHT_DECAY)
+    pool = torch.from_numpy(frames)
+    estimator.train()
+    for _ in range(steps):
+        index = pool[torch.randint(len(pool), (BATCH,), generator=generator)]
+        loss = ((inputs(estimator, index) - targets[index]) ** 2).mean()
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+    estimator.eval()
+
+
+@torch.no_grad()
+def _predict(inputs: EstimatorInputs, estimator, frames: np.ndarray, block: int = 2048) -> torch.Tensor:
+    return torch.cat([inputs(estimator, torch.from_numpy(frames[k:k + block])) for k in range(0, len(frames), block)])
+
+
+def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False) -> dict:
+    """Fit the cross-fitted estimates (set on ``samples``, saved to ``out/task_estimates.npy``)
+    and the policy's own estimator on every plan; returns the fit's report (also
+    ``out/task_fit.json``). The head's numeric statistics must be set already."""
+    from tqdm import tqdm
+
+    from wolfvla.policy.vla.fast_head import TaskEstimator
+
+    config = policy.config
+    labels = samples.task_labels
+    mean, std = labels.mean(0), np.maximum(labels.std(0), 1e-3)  # cos of the heading error may not vary
+    targets = torch.from_numpy((labels - mean) / std).float()
+    fold = plan_folds(samples.plan, config.task_folds, seed)
+    estimates = torch.zeros_like(targets)
+    generator = torch.Generator().manual_seed(seed)
+    template, inputs = policy.task, EstimatorInputs(policy, samples)
+    with torch.random.fork_rng():  # the head's batches and flow noise draw as without the fit
+        for k in tqdm(range(config.task_folds + 1), desc="fitting the task estimator", unit="fit",
+                      disable=not progress):
+            if k < config.task_folds:
+                estimator = TaskEstimator(*template.arguments)
+                held_out = np.flatnonzero(fold == k)
+                _fit(inputs, estimator, np.flatnonzero(fold != k), targets, config.task_steps, generator)
+                estimates[held_out] = _predict(inputs, estimator, held_out)
+            else:
+                _fit(inputs, template, np.arange(len(targets)), targets, config.task_steps, generator)
+    samples.task_estimate = estimates
+    np.save(out / ESTIMATES, estimates.numpy())
+    error = (estimates.numpy() - targets.numpy()) * std
+    report = {"frames": len(targets), "plans": int(len(set(samples.plan.tolist()))), "folds": config.task_folds,
+              "steps_per_fit": config.task_steps,
+              "cross_fitted_rmse": dict(zip(TARGETS, np.sqrt((error ** 2).mean(0)).round(4).tolist())),
+              "target_std": dict(zip(TARGETS, labels.std(0).round(4).tolist()))}
+    write_text_atomically(out / REPORT, json.dumps(report, indent=1))
+    return report
+
+
+def load_task_estimates(samples, out: Path) -> None:
+    """A resumed run's cross-fitted estimates, as its first start fitted them."""
+    samples.task_estimate = torch.from_numpy(np.load(out / ESTIMATES))
