@@ -98,6 +98,19 @@ def test_generate_with_ray_backend_needs_ray(tmp_path):
     assert _listing(tmp_path) == []
 
 
+def test_generate_dart_per_plan_sets_the_rollouts_and_refuses_a_negative_count(tmp_path, capsys):
+    from wolfvla.config import get_preset
+    from wolfvla.generate import with_overrides
+
+    tiny = get_preset("tiny").dataset
+    grown = with_overrides(tiny, ("squat",), episodes=10, dart_per_plan=4)
+    assert grown.perturbed_per_plan == 4 and grown.episodes_per_plan == 5
+    assert grown.plans_per_family == 2  # --episodes counts the grown plans' rollouts
+    code = main(["generate", "--families", "squat", "--dart-per-plan", "-1", "--out", str(tmp_path / "ds")])
+    _assert_usage_error(code, capsys.readouterr().err, "generate", "--dart-per-plan")
+    assert _listing(tmp_path) == []
+
+
 def test_generate_refuses_an_output_it_cannot_write(tmp_path, capsys):
     blocker = tmp_path / "a_file"
     blocker.write_text("not a folder")
@@ -332,3 +345,48 @@ def test_a_checkpoint_is_examined_under_the_observation_it_was_trained_on(tiny_v
     code = main([*exam, "--policy", str(cut), "--out", str(tmp_path / "cut_eval")])
     _assert_usage_error(code, capsys.readouterr().err, "evaluate", "model.safetensors")
     assert not (tmp_path / "cut_eval").exists()
+
+
+@pytest.mark.parametrize("extra,names", [
+    (["--rounds", "0"], "--rounds"), (["--beta", "1.5"], "beta"), (["--retrain", "none", "--rounds", "2"], "none"),
+    (["--workers", "0"], "--workers"), (["--beta-decay", "2"], "--beta-decay"),
+    (["--label-window", "-1"], "label_window"),
+])
+def test_dagger_bad_input(tmp_path, capsys, extra, names):
+    """One line, exit 2, nothing written (the learner is a built-in policy: nothing loads)."""
+    out = tmp_path / "out"
+    argv = ["dagger", "--policy", "stand", "--dataset", str(tmp_path), "--out", str(out), "--retrain", "none", *extra]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert names in err and len(err.splitlines()) == 1 and not out.exists()
+
+
+def test_dagger_refuses_a_missing_dataset_or_learner(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["dagger", "--policy", "stand", "--dataset", str(tmp_path), "--out", str(out), "--retrain",
+                 "none"]) == 2
+    assert "not a dataset" in capsys.readouterr().err and not out.exists()
+    assert main(["dagger", "--policy", str(tmp_path / "nope.pt"), "--dataset", str(tmp_path), "--out",
+                 str(out)]) == 2
+    assert "not found" in capsys.readouterr().err and not out.exists()
+
+
+@pytest.mark.parametrize("extra,names", [
+    (["--samples-per-family", "0"], "--samples-per-family"), (["--workers", "0"], "--workers"),
+    (["--window", "-1"], "--window"), ([], "no dagger episodes"),
+])
+def test_dagger_labels_bad_input(tmp_path, capsys, extra, names):
+    """One line, exit 2, nothing written; the dataset has nominal episodes only."""
+    import pandas as pd
+
+    dataset = tmp_path / "dataset"
+    (dataset / "meta").mkdir(parents=True)
+    (dataset / "meta" / "info.json").write_text("{}")
+    pd.DataFrame({"episode_index": [0], "plan_id": ["p"], "family": ["squat"], "rollout": ["nominal"]}).to_parquet(
+        dataset / "meta" / "wolfvla_episodes.parquet")
+    out = tmp_path / "out"
+    assert main(["dagger-labels", "--dataset", str(dataset), "--out", str(out), *extra]) == 2
+    err = capsys.readouterr().err.strip()
+    assert names in err and len(err.splitlines()) == 1 and not out.exists()
+    assert main(["dagger-labels", "--dataset", str(tmp_path / "nothing"), "--out", str(out)]) == 2
+    assert "not a dataset" in capsys.readouterr().err and not out.exists()

@@ -35,11 +35,18 @@ RULES = [
     ("wolfvla.reports.paper", ("wolfvla.benchmark", "wolfvla.policy", "wolfvla.env.wolfvla_env", "wolfvla.studies")),
     ("wolfvla.sim.safety", ("wolfvla.benchmark", "wolfvla.env.wolfvla_env", "wolfvla.task")),
 ]
+# the benchmark's examiner and scoring (its policy interface, policies and lerobot_policy, is not)
+EXAMINER = tuple(f"wolfvla.benchmark.{m}" for m in ("protocol", "metrics", "results", "selection", "statistics",
+                                                    "unseen"))
 # read by their sources only (loading them in a fresh process would add nothing: their
 # dependencies on the layers above would all sit inside functions)
 SOURCE_RULES = [
     ("wolfvla.benchmark.unseen", ("wolfvla.generate",)),  # the seed rule is the scene layer's
     ("wolfvla.scene.seeds", ("wolfvla.generate", "wolfvla.benchmark")),
+] + [  # DAgger's rollouts see the learner through the policy interface only, never the examiner
+    (f"wolfvla.dagger.{path.stem}", EXAMINER + ("wolfvla.env.wolfvla_env", "wolfvla.studies", "wolfvla.reports",
+                                                "wolfvla.cli"))
+    for path in sorted((SOURCE_ROOT / "wolfvla" / "dagger").glob("[a-z]*.py"))
 ] + [  # the examiner writes its records; the reports, studies and commands read them
     (f"wolfvla.benchmark.{path.stem}", ("wolfvla.reports", "wolfvla.studies", "wolfvla.pipeline", "wolfvla.cli"))
     for path in sorted((SOURCE_ROOT / "wolfvla" / "benchmark").glob("[a-z]*.py"))

@@ -68,6 +68,12 @@ def test_same_seed_same_episode(small_trajectories):
     np.testing.assert_array_equal(a.images, b.images)
     c = execute(traj, robot, ExecutionConfig(target_noise=0.03, noise_seed=5))
     assert not np.array_equal(a.state, c.state)
+    # rendering leaves the physics alone: the generator keeps or discards a perturbed
+    # rollout from its physics-only run and renders the kept ones again
+    unrendered = execute(traj, robot, ExecutionConfig(target_noise=0.03, noise_seed=4))
+    assert unrendered.images is None
+    np.testing.assert_array_equal(a.state, unrendered.state)
+    assert a.report["max_base_error_m"] == unrendered.report["max_base_error_m"]
 
 
 def test_recorded_action_is_the_clean_expert_action(small_trajectories):

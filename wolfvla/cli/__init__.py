@@ -3,8 +3,8 @@
 One module per group of commands, each holding its commands' parsers beside their
 handlers: ``motions`` (robot, solve, execute, preview), ``data`` (generate, validate,
 calibrate-noise), ``training`` (train), ``evaluation`` (evaluate, select-checkpoint)
-and ``studies`` (run, ablate, robustness, paper); ``validators`` holds the checks they
-share.
+and ``studies`` (run, ablate, robustness, paper, dagger, dagger-labels); ``validators`` holds the
+checks they share.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from wolfvla.cli.validators import UsageError
 COMMANDS = (studies.add_run, motions.add_robot, motions.add_solve, motions.add_execute, data.add_generate,
             data.add_validate, data.add_calibrate_noise, evaluation.add_evaluate, training.add_train,
             studies.add_ablate, studies.add_robustness, studies.add_paper, evaluation.add_select_checkpoint,
-            motions.add_preview)
+            motions.add_preview, studies.add_dagger, studies.add_dagger_labels)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -19,6 +19,10 @@ def add_generate(sub) -> None:
     generate.add_argument("--families", nargs="+", metavar="FAMILY")
     generate.add_argument("--episodes", type=int, help="total episodes wanted (sets plans per family)")
     generate.add_argument("--seed", type=int)
+    generate.add_argument("--dart-per-plan", type=int, metavar="N",
+                          help="DART rollouts per plan besides the nominal one (the preset's otherwise); the "
+                               "first ones are those of a smaller N, so a larger N grows the same plans' data "
+                               "(DAgger's 'more of the same' comparison)")
     generate.add_argument("--workers", type=int, default=1)
     generate.add_argument("--backend", default="process", choices=["process", "ray"])
     generate.add_argument("--address", help="Ray cluster address (with --backend ray)")
@@ -34,7 +38,8 @@ def cmd_generate(args) -> int:
     from wolfvla.generate import OutputExists, check_backend, check_output, generate, with_overrides
 
     with reported_as_usage(OutputExists, ValueError):
-        config = with_overrides(get_preset(args.preset).dataset, args.families, args.episodes, args.seed)
+        config = with_overrides(get_preset(args.preset).dataset, args.families, args.episodes, args.seed,
+                                args.dart_per_plan)
         at_least_one("--workers", args.workers)
         check_backend(args.backend)
         check_output(Path(args.out), config, args.resume)  # every check before any work

@@ -1,5 +1,7 @@
 """Commands over a preset's results folder: ``run`` (the main job), ``ablate``,
-``robustness`` and ``paper`` (the tables and figures regenerated from files)."""
+``robustness`` and ``paper`` (the tables and figures regenerated from files);
+``dagger`` (rounds of expert-labelled learner rollouts, retraining and validation) and
+``dagger-labels`` (does the expert recover from the states a learner visited)."""
 
 from __future__ import annotations
 
@@ -192,3 +194,146 @@ def cmd_paper(args) -> int:
         print(f"missing: {what}\n    make it with: {command}", file=sys.stderr)
     print(json.dumps({"out": str(out), **report.to_dict()}))
     return 0 if report.written else 1
+
+
+# -- dagger -----------------------------------------------------------------------------------
+def add_dagger(sub) -> None:
+    from wolfvla.dagger.config import BETA_MODES, LABEL_KNOTS
+    from wolfvla.studies.dagger import RETRAIN
+
+    dagger = sub.add_parser("dagger", help="DAgger rounds with the OC expert: roll out, label, retrain, validate",
+                            description="The learner drives on every training plan of the dataset (the expert "
+                                        "with probability --beta), the OC expert labels every visited state; "
+                                        "each round writes OUT/round-<r>/{dataset,train,validation,round.json}.")
+    dagger.add_argument("--policy", required=True, metavar="CKPT",
+                        help="the learner: a clone.pt, or a LeRobot checkpoint (wolfvla, act, diffusion)")
+    dagger.add_argument("--dataset", required=True, metavar="DIR", help="the dataset whose plans it rolls out on")
+    dagger.add_argument("--out", required=True, metavar="DIR")
+    dagger.add_argument("--rounds", type=int, default=1)
+    dagger.add_argument("--rollouts-per-plan", type=int, default=1)
+    dagger.add_argument("--beta", type=float, default=0.3, help="probability that the expert acts (default 0.3)")
+    dagger.add_argument("--beta-mode", choices=BETA_MODES, default="step",
+                        help="step: drawn every control step (default); episode: once per episode")
+    dagger.add_argument("--beta-decay", type=float, default=1.0, help="beta's factor from round to round")
+    dagger.add_argument("--retrain", choices=RETRAIN, default="scratch",
+                        help="scratch (default), continue from the learner's weights, or none (data only)")
+    dagger.add_argument("--preset", default="tiny", choices=sorted(PRESETS),
+                        help="training steps and the validation protocol")
+    dagger.add_argument("--train-steps", type=int, help="optimiser steps (default: as the learner was trained)")
+    dagger.add_argument("--validation-episodes", type=int, help="rollouts per validation cell (default: preset's)")
+    dagger.add_argument("--validation-families", nargs="+", metavar="FAMILY")
+    dagger.add_argument("--no-start-perturbation", action="store_true", help="start on the plan's first knot")
+    dagger.add_argument("--noise", type=float, default=0.0, help="DART noise [rad] on executed targets (default 0)")
+    dagger.add_argument("--label-knot", choices=LABEL_KNOTS, default="time",
+                        help="the expert labels from the step's knot (time, default) or from the knot nearest in "
+                             "phase, tracking on from there (nearest)")
+    dagger.add_argument("--label-window", type=int, default=5,
+                        help="with --label-knot nearest: knots the expert's clock may move per step (default 5)")
+    dagger.add_argument("--seed", type=int, default=0)
+    dagger.add_argument("--workers", type=int, default=1)
+    dagger.add_argument("--backend", default="process", choices=["process", "ray"])
+    dagger.add_argument("--address", help="Ray cluster address (with --backend ray)")
+    dagger.add_argument("--references", default=None, help="cache of the validation OC references")
+    dagger.add_argument("--resume", action="store_true", help="continue a killed run")
+    dagger.set_defaults(func=cmd_dagger)
+
+
+def _dagger_settings(args):
+    """(DaggerConfig, RoundsConfig) from the command line; ValueError naming a bad value."""
+    from wolfvla.dagger.config import DaggerConfig
+    from wolfvla.task.start import NO_PERTURBATION, StartPerturbation
+    from wolfvla.studies.dagger import RoundsConfig
+
+    dagger = DaggerConfig(rollouts_per_plan=args.rollouts_per_plan, beta=args.beta, beta_mode=args.beta_mode,
+                          target_noise=args.noise, seed=args.seed, label_knot=args.label_knot,
+                          label_window=args.label_window,
+                          start=NO_PERTURBATION if args.no_start_perturbation else StartPerturbation())
+    rounds = RoundsConfig(rounds=args.rounds, beta_decay=args.beta_decay, retrain=args.retrain, preset=args.preset,
+                          train_steps=args.train_steps, validation_episodes=args.validation_episodes,
+                          validation_families=tuple(args.validation_families) if args.validation_families else None)
+    if args.validation_episodes is not None and args.validation_episodes < 1:
+        raise ValueError("--validation-episodes must be at least 1")
+    if args.validation_families:
+        from wolfvla.benchmark.protocol import get_benchmark
+
+        get_benchmark(args.preset, families=rounds.validation_families)
+    return dagger, rounds
+
+
+def cmd_dagger(args) -> int:
+    from wolfvla.dagger.collect import check_round
+    from wolfvla.dagger.slots import DaggerJob
+    from wolfvla.generate import check_backend
+    from wolfvla.studies.dagger import learner_kind, run_rounds
+
+    out = require_out_folder(args.out)
+    if out.exists() and any(out.iterdir()) and not args.resume:
+        raise UsageError(f"--out {out} exists and is not empty; use --resume or another --out")
+    at_least_one("--workers", args.workers)
+    policy = Path(args.policy)
+    if not policy.exists() and args.policy not in ("stand", "zero", "random"):
+        raise UsageError(f"--policy {args.policy} not found (a clone.pt or a LeRobot checkpoint folder)")
+    with reported_as_usage(ValueError):
+        dagger, rounds = _dagger_settings(args)
+        check_backend(args.backend)
+        if rounds.retrain != "none":
+            kind = learner_kind(args.policy)
+            if kind not in ("clone", "wolfvla", "act", "diffusion"):
+                raise ValueError(f"--policy {args.policy}: {kind} cannot be retrained; use --retrain none")
+            if kind in ("act", "diffusion") and rounds.retrain == "continue":
+                raise ValueError(f"--retrain continue: {kind} is trained by lerobot-train, which starts over")
+        if not (out / "round-1" / "round.json").exists():
+            check_round(DaggerJob(dagger, args.policy, args.dataset), out / "round-1" / "dataset", args.resume)
+    records = run_rounds(args.policy, args.dataset, out, dagger, rounds, workers=args.workers, backend=args.backend,
+                         address=args.address, resume=args.resume, references_dir=args.references)
+    for record in records:
+        validation = record["validation"] or {}
+        print(f"round {record['round']}: {record['collected']['episodes']} episodes "
+              f"({record['collected']['fell']} fell), validation success {validation.get('success', '-')}% "
+              f"{validation.get('per_family', '')}", file=sys.stderr)
+    print(json.dumps({"out": str(out), "rounds": [{k: r[k] for k in ("round", "dataset", "checkpoint", "validation")}
+                                                  for r in records]}))
+    return 0
+
+
+# -- dagger-labels ----------------------------------------------------------------------------
+def add_dagger_labels(sub) -> None:
+    labels = sub.add_parser("dagger-labels", help="label quality: does the OC expert recover from the states a "
+                                                  "learner visited",
+                            description="Samples visited states of the dataset's dagger episodes, restores the "
+                                        "simulator there and lets the expert continue alone from the time-index "
+                                        "knot and from the knot nearest in phase; writes OUT/label_quality.{json,md} "
+                                        "and OUT/samples.jsonl (per family: how often it recovers).")
+    labels.add_argument("--dataset", required=True, metavar="DIR", help="a dataset with dagger episodes")
+    labels.add_argument("--out", required=True, metavar="DIR")
+    labels.add_argument("--samples-per-family", type=int, default=50, metavar="N")
+    labels.add_argument("--window", type=int, default=15, metavar="W",
+                        help="the nearest-phase knot is looked for within W knots of the time index (default 15)")
+    labels.add_argument("--seed", type=int, default=0)
+    labels.add_argument("--workers", type=int, default=1)
+    labels.set_defaults(func=cmd_dagger_labels)
+
+
+def cmd_dagger_labels(args) -> int:
+    from tqdm import tqdm
+
+    from wolfvla.cli.validators import require_dataset, require_writable_out
+    from wolfvla.dagger.label_quality import dagger_frames, measure_label_quality
+    from wolfvla.studies.label_quality import write_label_quality
+
+    dataset = require_dataset(args.dataset)
+    out = require_writable_out(args.out)
+    at_least_one("--samples-per-family", args.samples_per_family)
+    at_least_one("--workers", args.workers)
+    if args.window < 0:
+        raise UsageError("--window must be >= 0")
+    with reported_as_usage(ValueError):
+        dagger_frames(dataset)  # a dataset without dagger episodes fails here, before any run
+    bar = tqdm(desc="label quality", unit="state", file=sys.stderr)
+    result = measure_label_quality(dataset, args.samples_per_family, args.seed, args.window, args.workers,
+                                   progress=bar.update)
+    bar.close()
+    paths = write_label_quality(out, result)
+    print(paths[-1].read_text(), file=sys.stderr)
+    print(json.dumps({"out": str(out), "families": result["families"]}))
+    return 0

@@ -10,7 +10,12 @@ At each 30 ms control step the recorder stores, *before* acting: the time, the s
 (q 32 + v 31, Pinocchio's convention), the ego image, and the action of
 ``action.py`` (delta joint targets relative to the measured joints). With
 ``target_noise`` > 0 the executed targets get Gaussian noise while the recorded action
-stays the expert's clean action at the visited state (DART demonstrations).
+stays the expert's clean action at the visited state (DART demonstrations). With an
+``actor`` someone else chooses the executed targets (DAgger's learner,
+``wolfvla.dagger``) while the recorded action still is the expert's: its label. With
+``start_knot`` the run starts part-way through the plan (the label-quality measurement
+restores a visited state there); with a ``clock`` the expert tracks the knot it names
+at each step instead of the step's own (DAgger's nearest-phase labels).
 """
 
 from __future__ import annotations
@@ -91,10 +96,28 @@ def _ground_height(terrain, x: float, y: float) -> float:
     return float(terrain.height(np.array([x]), np.array([y]))[0])
 
 
-def execute(traj: Trajectory, robot: RobotModel, config: ExecutionConfig = ExecutionConfig()) -> Episode:
-    """Run the trajectory in ``robot``'s MuJoCo model (build it with the scene's stairs)."""
+def execute(traj: Trajectory, robot: RobotModel, config: ExecutionConfig = ExecutionConfig(),
+            start: tuple[np.ndarray, np.ndarray] | None = None, actor=None, start_knot: int = 0,
+            clock=None) -> Episode:
+    """Run the trajectory in ``robot``'s MuJoCo model (build it with the scene's stairs).
+
+    start: (q, v) to start from instead of the plan's state at ``start_knot`` (a perturbed
+    start, a restored visited state).
+    actor: ``actor(k, q, v, image, expert_targets) -> joint targets`` executed instead of
+    the expert's (``image``: the ego frame, None without ``render``); the recorded action
+    stays the expert's at the visited state. Not with the kinematic mode.
+    start_knot: the first step's knot; the run covers steps start_knot .. knots +
+    extra_steps - 1 (times and base errors are the plan's at those knots), and is
+    accepted when it ran all of them.
+    clock: ``clock(k, q, v) -> knot`` the expert tracks at step k (default: k, the time
+    index); the base error and the fall stay measured against the plan at step k."""
+    if actor is not None and config.mode == "kinematic":
+        raise ValueError("an actor needs physics; the kinematic mode only sets positions")
+    if not 0 <= start_knot < traj.knots + config.extra_steps:
+        raise ValueError(f"start_knot {start_knot} is outside the run's steps 0..{traj.knots + config.extra_steps - 1}")
     world = World(robot)
-    world.reset(traj.q[0], traj.v[0])
+    first = min(start_knot, traj.knots)
+    world.reset(*(start if start is not None else (traj.q[first], traj.v[first])))
     expert = FeedbackExpert(robot, traj, gain_scale=0.0 if config.mode == "replay" else config.gain_scale)
     terrain = terrain_from_dict(traj.terrain)
     rng = np.random.default_rng(config.noise_seed)
@@ -104,7 +127,7 @@ def execute(traj: Trajectory, robot: RobotModel, config: ExecutionConfig = Execu
     rows = {"t": [], "state": [], "action": [], "targets": [], "error": [], "images": [], "chase": []}
     physics_s = render_s = chase_s = 0.0
     fell_at = None
-    for k in range(steps):
+    for k in range(start_knot, steps):
         q, v = world.state()
         if config.mode == "kinematic":
             knot = min(k, traj.knots)
@@ -119,10 +142,15 @@ def execute(traj: Trajectory, robot: RobotModel, config: ExecutionConfig = Execu
         if chase is not None:
             rows["chase"].append(chase.render(world.data))
         chase_s += time.perf_counter() - start
-        targets = expert.joint_targets(k, q, v) if config.mode != "kinematic" else traj.q[min(k + 1, traj.knots), 7:]
+        if config.mode == "kinematic":
+            targets = traj.q[min(k + 1, traj.knots), 7:]
+        else:
+            targets = expert.joint_targets(k if clock is None else clock(k, q, v), q, v)
         rows["t"].append(k * traj.dt)
         rows["state"].append(np.r_[q, v])
         rows["action"].append(action_from_targets(targets, q[7:]))
+        if actor is not None:
+            targets = actor(k, q, v, rows["images"][-1] if ego is not None else None, targets)
         executed = targets + (rng.normal(scale=config.target_noise, size=targets.shape)
                               if config.target_noise > 0 else 0.0)
         rows["targets"].append(executed)
@@ -144,7 +172,7 @@ def execute(traj: Trajectory, robot: RobotModel, config: ExecutionConfig = Execu
     for camera in (ego, chase):
         if camera is not None:
             camera.close()
-    report = _report(traj, robot, world, rows, q_end, fell_at, physics_s, render_s, config)
+    report = _report(traj, robot, world, rows, q_end, fell_at, physics_s, render_s, config, steps - start_knot)
     report["chase_render_s"] = round(chase_s, 3)
     return Episode(
         t=np.array(rows["t"]), state=np.array(rows["state"]), action=np.array(rows["action"]),
@@ -155,7 +183,7 @@ def execute(traj: Trajectory, robot: RobotModel, config: ExecutionConfig = Execu
     )
 
 
-def _report(traj, robot, world, rows, q_end, fell_at, physics_s, render_s, config) -> dict:
+def _report(traj, robot, world, rows, q_end, fell_at, physics_s, render_s, config, planned_steps) -> dict:
     import pinocchio as pin
 
     model = robot.pin_model
@@ -184,7 +212,7 @@ def _report(traj, robot, world, rows, q_end, fell_at, physics_s, render_s, confi
     report["accepted"] = bool(
         not fell and report["max_base_error_m"] <= config.max_base_error_m
         and final_error <= config.final_error_m and not report["simulator_warnings"]
-        and len(rows["t"]) == traj.knots + config.extra_steps
+        and len(rows["t"]) == planned_steps
     )
     return report
 

@@ -1,0 +1,225 @@
+"""DAgger with the OC expert: a round's dataset, its labels, its resumption, and beta = 1.
+
+The base dataset is the session's one squat plan (``one_squat``, shared with the
+reference tests); the learner a clone trained for a few steps on it (about a second)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from wolfvla.dagger import DaggerConfig, FallCut
+from wolfvla.dataset.writer import EPISODES_TABLE
+
+ROUND = DaggerConfig(beta=0.3, extra_steps=0)
+
+
+@pytest.fixture(scope="module")
+def learner(one_squat, tmp_path_factory):
+    from wolfvla.policy.clone.configuration_clone import CloneConfig
+    from wolfvla.policy.clone.modeling_clone import train_clone
+
+    path = tmp_path_factory.mktemp("learner") / "clone.pt"
+    train_clone(one_squat[0], CloneConfig(width=32, depth=2, steps=30, batch=64), out=path)
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def one_round(one_squat, learner, tmp_path_factory):
+    """One round on the squat plan, its staging area kept: (dataset, staging, summary)."""
+    from wolfvla.dagger.collect import collect
+    from wolfvla.dagger.slots import DaggerJob
+    from wolfvla.generate import staging_for
+
+    out = tmp_path_factory.mktemp("dagger") / "round"
+    summary = collect(DaggerJob(ROUND, learner, str(one_squat[0])), out, keep_staging=True, progress=False)
+    return out, staging_for(out), summary
+
+
+def _frames(root: Path) -> pd.DataFrame:
+    return pd.concat([pd.read_parquet(f) for f in sorted((root / "data").glob("chunk-*/*.parquet"))],
+                     ignore_index=True)
+
+
+def _files(root: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+def test_a_round_writes_a_dataset_lerobot_opens_and_validate_accepts(one_squat, one_round):
+    from lerobot.datasets.lerobot_dataset import LeRobotDataset
+
+    from wolfvla.dataset.validate import validate
+
+    base, (out, _, summary) = one_squat[0], one_round
+    assert validate(out) == []
+    table = pd.read_parquet(out / EPISODES_TABLE)
+    assert list(table["rollout"]) == ["nominal", "dagger"] and list(table["dagger_round"]) == [0, 1]
+    assert table["rollout_index"].iloc[1] == 1000 and 0 < table["learner_share"].iloc[1] < 1
+    info = json.loads((out / "meta" / "wolfvla_info.json").read_text())
+    assert [r["round"] for r in info["dagger"]] == [1] and info["dagger"][0]["episodes"] == 1 == summary["episodes"]
+    dataset = LeRobotDataset("wolfvla/one-squat", root=out)
+    assert dataset.num_episodes == 2 and len(dataset) == int(table["frames"].sum())
+    assert dataset[len(dataset) - 1]["observation.images.ego"].shape == (3, 224, 224)
+    # the old episode is carried over as it was: its frames and its video file's bytes
+    old, new = _frames(base), _frames(out)
+    np.testing.assert_array_equal(np.stack(new[new["episode_index"] == 0]["action"]), np.stack(old["action"]))
+    video = "videos/observation.images.ego/chunk-000/file-000.mp4"
+    assert (out / video).read_bytes() == (base / video).read_bytes()
+
+
+def test_the_labels_are_the_experts_actions_at_the_recorded_states(one_squat, one_round):
+    from wolfvla.dataset.references import load_reference
+    from wolfvla.generate.staging import Staging
+    from wolfvla.scene.mjcf import build_robot
+    from wolfvla.sim.expert import FeedbackExpert
+    from wolfvla.dagger.plans import read_plans
+
+    out, staging, _ = one_round
+    plan = read_plans(one_squat[0])[0]
+    traj = load_reference(out, plan.row)
+    expert = FeedbackExpert(build_robot(plan.task().scene), traj)
+    (key,) = json.loads(Staging(staging).slot_marker("squat", 0).read_text())["episodes"]
+    arrays, _ = Staging(staging).read_episode(key)
+    state, label = arrays["state"], arrays["action"]
+    recomputed = np.array([expert.joint_targets(k, s[:32], s[32:]) - s[7:32] for k, s in enumerate(state)])
+    np.testing.assert_allclose(label, recomputed, rtol=0, atol=1e-12)
+    # the learner drove: the states left the plan, so these labels are not the plan's own
+    assert np.abs(state[len(state) // 2, 7:32] - traj.q[len(state) // 2, 7:]).max() > 1e-3
+    written = _frames(out)
+    np.testing.assert_array_equal(np.stack(written[written["episode_index"] == 1]["action"]),
+                                  label.astype(np.float32))
+
+
+def test_a_round_killed_part_way_resumes_with_nothing_lost_or_duplicated(one_squat, one_round, learner,
+                                                                        tmp_path, monkeypatch):
+    """Killed in the merge, after its slot was staged and a half-built dataset left: the
+    resumed round skips the slot and writes the same bytes as the uninterrupted round."""
+    from wolfvla.dagger.collect import collect
+    from wolfvla.dagger.slots import DaggerJob
+
+    job = DaggerJob(ROUND, learner, str(one_squat[0]))
+    out = tmp_path / "round"
+
+    def killed(*args, **kwargs):
+        kwargs["aggr_root"].mkdir(parents=True)
+        (kwargs["aggr_root"] / "half-written").write_text("")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("lerobot.datasets.aggregate.aggregate_datasets", killed)
+    with pytest.raises(KeyboardInterrupt):
+        collect(job, out, progress=False)
+    monkeypatch.undo()
+    with pytest.raises(ValueError, match="--resume"):
+        collect(job, out, progress=False)
+    summary = collect(job, out, resume=True, progress=False)
+    assert summary["resumed_slots"] == 1
+    assert _files(out) == _files(one_round[0])  # same seed, same bytes; nothing lost, nothing twice
+
+
+def test_with_beta_one_an_episode_is_the_experts_own_rollout(one_squat):
+    from wolfvla.benchmark.policies import ZeroPolicy
+    from wolfvla.dagger.plans import read_plans
+    from wolfvla.dagger.rollout import dagger_episode
+    from wolfvla.dataset.references import load_reference
+    from wolfvla.scene.mjcf import build_robot
+    from wolfvla.sim.execute import ExecutionConfig, execute
+    from wolfvla.task.start import perturbed_start
+
+    plan = read_plans(one_squat[0])[0]
+    traj = load_reference(one_squat[0], plan.row)
+    robot = build_robot(plan.task().scene)
+    config = replace(ROUND, beta=1.0)
+    ours = dagger_episode(ZeroPolicy(), traj, robot, "squat", config, seed=11)
+    q0, _ = perturbed_start(robot, traj.q[0], np.random.default_rng([11, 7]), config.start)
+    assert np.abs(q0 - traj.q[0]).max() > 1e-3  # a perturbed start, the same one
+    theirs = execute(traj, robot, ExecutionConfig(render=True), start=(q0, np.zeros(31)))
+    assert not ours.fell and ours.kept == theirs.frames == traj.knots and all(ours.expert_steps)
+    for name in ("state", "action", "images"):
+        np.testing.assert_array_equal(ours.arrays[name], getattr(theirs, name))
+
+
+def test_beta_per_step_and_per_episode_draw_as_documented():
+    from wolfvla.dagger.learner import MixedActor
+
+    class Learner:
+        name, needs_images, sees_reference = "one", False, False
+
+        def reset(self, observation):
+            pass
+
+        def act(self, observation):
+            return np.ones(25)
+
+    q, v, expert = np.zeros(32), np.zeros(31), np.full(25, -1.0)
+    per_step = MixedActor(Learner(), "walk", 0.5, "step", seed=3)
+    chosen = [per_step(k, q, v, None, expert)[0] for k in range(400)]
+    assert set(chosen) == {1.0, -1.0} and 0.4 < np.mean(per_step.expert_steps) < 0.6
+    assert [c == -1.0 for c in chosen] == per_step.expert_steps
+    for seed in range(6):
+        per_episode = MixedActor(Learner(), "walk", 0.5, "episode", seed=seed)
+        assert len({tuple(per_episode(k, q, v, None, expert)) for k in range(20)}) == 1
+
+
+def test_a_fall_is_cut_where_it_started():
+    from wolfvla.dagger.rollout import fall_start
+
+    class Plan:  # a standing plan at 0.9 m (all fall_start reads of a trajectory)
+        knots = 20
+        q = np.tile(np.r_[0, 0, 0.9, 0, 0, 0, 1, np.zeros(25)], (21, 1))
+
+    state = np.zeros((20, 63))
+    state[:, :32] = Plan.q[:20]
+    tilt = np.radians(np.r_[np.zeros(12), 5, 16, 25, 35, 45, 50, 55, 60]) / 2  # starts at frame 13
+    state[:, 3], state[:, 6] = np.sin(tilt), np.cos(tilt)
+    assert fall_start(state, Plan, 19, FallCut(), lambda x, y: 0.0) == 13
+    state[10:13, 2] = 0.8  # sinking 10 cm before it tilts: the fall started there
+    assert fall_start(state, Plan, 19, FallCut(), lambda x, y: 0.0) == 10
+
+
+# -- label quality on the round (``wolfvla.dagger.label_quality``) ---------------------------------
+def test_dagger_labels_measures_the_rounds_visited_states(one_round, tmp_path, capsys):
+    """``wolfvla dagger-labels`` on the round: per-family counts that add up, the report's
+    files, the sampled states the round's dagger frames."""
+    from wolfvla.cli import main
+
+    out = tmp_path / "labels"
+    assert main(["dagger-labels", "--dataset", str(one_round[0]), "--out", str(out), "--samples-per-family", "3"]) == 0
+    printed = json.loads(capsys.readouterr().out)["families"]
+    summary = json.loads((out / "label_quality.json").read_text())["families"]
+    samples = [json.loads(line) for line in (out / "samples.jsonl").read_text().splitlines()]
+    assert printed == summary and set(summary) == {"squat", "all"} and summary["squat"]["n"] == 3 == len(samples)
+    s = summary["squat"]
+    assert s["recovered_time"] - s["time_only"] == s["recovered_nearest"] - s["nearest_only"] >= 0
+    assert s["mean_abs_shift"] == pytest.approx(np.mean([abs(r["shift"]) for r in samples]), abs=0.01)
+    frames = _frames(one_round[0])
+    dagger = frames[frames["episode_index"] == 1]
+    assert {r["episode_index"] for r in samples} == {1} and all(r["frame_index"] < len(dagger) for r in samples)
+    assert "% [" in (out / "label_quality.md").read_text()  # rates with their Wilson intervals
+
+
+def test_nearest_phase_labels_are_the_experts_at_the_clocks_knot(one_squat, learner):
+    from wolfvla.dagger.label_quality import PhaseClock
+    from wolfvla.dagger.plans import read_plans
+    from wolfvla.dagger.rollout import dagger_episode
+    from wolfvla.dagger.slots import load_learner
+    from wolfvla.dataset.references import load_reference
+    from wolfvla.scene.mjcf import build_robot
+    from wolfvla.sim.expert import FeedbackExpert
+
+    plan = read_plans(one_squat[0])[0]
+    traj = load_reference(one_squat[0], plan.row)
+    robot = build_robot(plan.task().scene)
+    config = replace(ROUND, label_knot="nearest")
+    ours = dagger_episode(load_learner(learner), traj, robot, "squat", config, seed=11)
+    knots, state = np.array(ours.label_knots[:ours.kept]), ours.arrays["state"]
+    assert (knots != np.arange(len(knots))).any() and ours.label_shift > 0  # the clock moved off the time index
+    expert = FeedbackExpert(robot, traj)
+    recomputed = np.array([expert.joint_targets(p, s[:32], s[32:]) - s[7:32] for p, s in zip(knots, state)])
+    np.testing.assert_allclose(ours.arrays["action"], recomputed, rtol=0, atol=1e-12)
+    clock = PhaseClock(traj, config.label_window)
+    assert [clock(k, s[:32], s[32:]) for k, s in enumerate(state)] == list(knots)  # the clock's own knots

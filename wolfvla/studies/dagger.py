@@ -1,0 +1,189 @@
+"""DAgger's rounds: roll out, aggregate, retrain, validate, next round.
+
+    wolfvla dagger --policy RUN_OR_CLONE.pt --dataset DS --out OUT --rounds 3
+
+Round r rolls the current learner out on every plan of the current dataset
+(``wolfvla.dagger.collect``: the expert labels, beta = ``beta * beta_decay**(r-1)``),
+writes ``OUT/round-<r>/dataset`` (the previous dataset plus the round's episodes),
+retrains the learner on it through the training entry points (``train_clone``,
+``train_vla``, ``train_baseline``: from scratch, or continuing from the learner's weights)
+into ``OUT/round-<r>/train``, and examines the new checkpoint on the protocol's
+``validation`` split (unseen plans of the training region, never an evaluation task)
+into ``OUT/round-<r>/validation``. ``OUT/round-<r>/round.json`` (checkpoint, the
+dataset's statistics, validation success overall and per family) marks the round done;
+``OUT/rounds.json`` lists them all. A killed run given the same ``--out`` and
+``resume`` picks up where it stopped: a finished round is read, an unfinished dataset,
+training or evaluation resumes as each of those does.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+from wolfvla.files import write_text_atomically
+
+RETRAIN = ("scratch", "continue", "none")
+
+
+@dataclass(frozen=True)
+class RoundsConfig:
+    """rounds: how many; beta_decay: beta's factor from one round to the next (Ross et
+    al.'s beta_i = p^(i-1) with p = beta_decay); retrain: scratch, continue (from the
+    learner's weights) or none (one round of data only); preset: the training steps
+    (``wolfvla.config``) and the validation protocol (``BENCHMARK_PRESETS``);
+    train_steps: optimiser steps instead of the preset's; validation_episodes and
+    validation_families: a part of the preset's validation protocol."""
+
+    rounds: int = 1
+    beta_decay: float = 1.0
+    retrain: str = "scratch"
+    preset: str = "tiny"
+    train_steps: int | None = None
+    validation_episodes: int | None = None
+    validation_families: tuple[str, ...] | None = None
+
+    def __post_init__(self):
+        if self.rounds < 1:
+            raise ValueError("--rounds must be at least 1")
+        if self.retrain not in RETRAIN:
+            raise ValueError(f"unknown retrain mode {self.retrain!r}; choose one of {', '.join(RETRAIN)}")
+        if self.retrain == "none" and self.rounds > 1:
+            raise ValueError("--retrain none makes one round's data; more rounds need a retrained learner")
+        if not 0.0 <= self.beta_decay <= 1.0:
+            raise ValueError("--beta-decay must be within [0, 1]")
+        if self.train_steps is not None and self.train_steps < 1:
+            raise ValueError("--train-steps must be at least 1")
+
+
+def learner_kind(policy: str) -> str:
+    """clone (a ``clone.pt``), a LeRobot checkpoint's type (wolfvla, act, ...) or the
+    built-in policy's name."""
+    path = Path(policy)
+    if path.is_file() and path.suffix == ".pt":
+        return "clone"
+    if path.exists():
+        from wolfvla.benchmark.lerobot_policy import checkpoint_type
+
+        return checkpoint_type(path)
+    return policy
+
+
+def retrain(policy: str, dataset: Path, out: Path, config: RoundsConfig, resume: bool) -> str:
+    """Train the next learner on ``dataset`` into ``out`` the way ``policy`` was trained;
+    returns its checkpoint (a ``clone.pt`` or a ``pretrained_model`` folder)."""
+    from wolfvla.config import get_preset
+
+    kind, preset = learner_kind(policy), get_preset(config.preset)
+    if kind == "clone":
+        from wolfvla.policy.clone.modeling_clone import ClonePolicy, train_clone
+
+        target = out / "clone.pt"
+        if target.exists():
+            return str(target)
+        previous = ClonePolicy.load(policy)
+        clone = replace(previous.config, **({"steps": config.train_steps} if config.train_steps else {}))
+        train_clone(dataset, clone, out=target, init=previous if config.retrain == "continue" else None)
+        return str(target)
+    if kind == "wolfvla":
+        from wolfvla.benchmark.lerobot_policy import checkpoint_folder
+        from wolfvla.policy.vla.train import SETTINGS, TrainSettings, train_vla
+
+        folder = checkpoint_folder(policy)
+        recorded = next((p / SETTINGS for p in folder.parents if (p / SETTINGS).is_file()), None)
+        if recorded is not None:  # trained the same way as the learner
+            run = json.loads(recorded.read_text())
+            settings, overrides = TrainSettings(**run["settings"]), run["overrides"]
+            if config.train_steps:
+                settings = replace(settings, steps=config.train_steps,
+                                   save_every=min(settings.save_every, config.train_steps))
+        else:
+            settings, overrides = preset.vla.training(steps=config.train_steps)
+        return str(train_vla(dataset, out, settings, overrides, resume=resume and out.exists(),
+                             init=folder if config.retrain == "continue" else None))
+    if kind in ("act", "diffusion"):
+        from wolfvla.policy.lerobot_baselines import BaselineSettings, train_baseline
+
+        if config.retrain == "continue":
+            raise ValueError(f"--retrain continue: {kind} is trained by lerobot-train, which starts over; "
+                             "use --retrain scratch")
+        chosen = preset.baselines
+        settings = BaselineSettings(steps=config.train_steps or chosen.steps, batch_size=chosen.batch_size,
+                                    save_every=chosen.save_every, log_every=chosen.log_every,
+                                    overrides=chosen.policy_overrides(kind))
+        return str(train_baseline(kind, dataset, out, settings, resume=resume and out.exists()))
+    raise ValueError(f"--policy {policy}: {kind} is not a learned policy that can be retrained "
+                     "(a clone.pt, or a wolfvla, act or diffusion checkpoint)")
+
+
+def validate_learner(checkpoint: str, out: Path, config: RoundsConfig, workers: int,
+                     references_dir: Path | str | None = None) -> dict:
+    """The checkpoint on the preset's validation split (as ``wolfvla evaluate --split
+    validation`` runs it): success overall and per family, falls."""
+    from wolfvla.benchmark.protocol import evaluate, get_benchmark
+    from wolfvla.files import read_json_lines
+    from wolfvla.reports.evaluation_tables import write_evaluation_tables
+    from wolfvla.studies.robustness import load_policy
+    from wolfvla.task.references import DEFAULT_DIR
+
+    kind = learner_kind(checkpoint)
+    policy = load_policy(kind, Path(checkpoint), threads=1 if workers > 1 else None)
+    overrides = {"split": "validation", "episodes": config.validation_episodes,
+                 "families": config.validation_families}
+    observation = getattr(policy, "observation", None)
+    if observation is not None:
+        from wolfvla.benchmark.lerobot_policy import observation_protocol
+
+        overrides.update(observation_protocol(observation))
+    summary = evaluate(policy, get_benchmark(config.preset, **overrides), out, workers=workers, training={},
+                       progress=False, references_dir=references_dir or DEFAULT_DIR)
+    write_evaluation_tables(out)
+    records = read_json_lines(out / "episodes.jsonl")
+    families = sorted({r["family"] for r in records})
+    per_family = {f: round(100.0 * sum(r["success"] for r in records if r["family"] == f)
+                           / sum(1 for r in records if r["family"] == f), 1) for f in families}
+    return {"success": summary["success"], "fell": summary["fell"], "episodes": summary["episodes"],
+            "per_family": per_family}
+
+
+def run_rounds(policy: str, dataset: Path | str, out: Path | str, dagger, config: RoundsConfig,
+               workers: int = 1, backend: str = "process", address: str | None = None,
+               resume: bool = False, progress: bool = True, references_dir: Path | str | None = None) -> list[dict]:
+    """Run ``config.rounds`` rounds into ``out`` (see the module); returns every round's record."""
+    from wolfvla.dagger.collect import collect
+    from wolfvla.dagger.slots import DaggerJob
+    from wolfvla.dataset.writer import STATISTICS
+    from wolfvla.generate.staging import staging_for
+
+    out = Path(out)
+    records = []
+    for r in range(1, config.rounds + 1):
+        folder = out / f"round-{r}"
+        marker = folder / "round.json"
+        if marker.exists():
+            record = json.loads(marker.read_text())
+            records.append(record)
+            policy, dataset = record["checkpoint"] or policy, record["dataset"]
+            continue
+        round_config = replace(dagger, round=dagger.round + r - 1,
+                               beta=dagger.beta * config.beta_decay ** (r - 1))
+        job = DaggerJob(round_config, str(policy), str(dataset))
+        target = folder / "dataset"
+        if not (target / "meta" / "info.json").exists() or staging_for(target).exists():
+            summary = collect(job, target, workers, backend, address, resume=resume, progress=progress)
+        else:  # written before a kill in the training or validation that follows
+            summary = json.loads((target / "meta" / "wolfvla_info.json").read_text())["dagger"][-1]
+        record = {"round": round_config.round, "beta": round_config.beta, "learner": str(policy),
+                  "dataset": str(target), "collected": summary, "statistics": (target / STATISTICS).read_text(),
+                  "checkpoint": None, "validation": None}
+        if config.retrain != "none":
+            record["checkpoint"] = retrain(str(policy), target, folder / "train", config, resume)
+            record["validation"] = validate_learner(record["checkpoint"], folder / "validation", config, workers,
+                                                  references_dir)
+        write_text_atomically(marker, json.dumps(record, indent=1))
+        records.append(record)
+        write_text_atomically(out / "rounds.json", json.dumps({"config": asdict(config), "rounds": records},
+                                                              indent=1, default=str))
+        policy, dataset = record["checkpoint"] or policy, target
+    return records
