@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from wolfvla.generate import DatasetConfig
@@ -178,3 +179,17 @@ def get_preset(name: str, **overrides) -> Preset:
 def smoke_mode() -> bool:
     """True when notebooks should run their tiny, fast variant (CI, nbval)."""
     return os.environ.get("WOLFVLA_SMOKE", "0") not in ("", "0", "false", "False")
+
+
+SMOKE_RUN = "WOLFVLA_SMOKE_RUN"  # set by the test command once its tiny main job has run
+
+
+def smoke_run() -> Path | None:
+    """The tiny main job's results folder (dataset, feature cache, evaluations) that the test
+    command made earlier in the same session, for a notebook's smoke run to train and
+    evaluate on instead of generating a dataset of its own; None when there is none (a
+    notebook run alone), and the notebook then makes its own."""
+    path = os.environ.get(SMOKE_RUN)
+    if smoke_mode() and path and (Path(path) / "dataset" / "meta" / "info.json").exists():
+        return Path(path)
+    return None

@@ -29,9 +29,13 @@ from wolfvla.scene.objects import COLOURS, TARGET_TYPES
 from wolfvla.scene.tasks import GRID
 from wolfvla.sim.execute import ExecutionConfig
 
-# a minimal run for the slow-to-repeat properties (determinism, resume, Ray)
+# a minimal run for the slow-to-repeat properties (determinism, resume, Ray): four slots in
+# four chunks, each family split between two of them
 MINI = DatasetConfig(families=("squat", "turn"), plans_per_family=2, perturbed_per_plan=1, horizon="S",
                      chunk_size=1, distractors=1, repo_id="wolfvla/mini")
+# MINI's two squat slots alone: a slot's plan, rollouts and texts come from its seed, not from
+# the other families, so these are MINI's squat episodes (resume and Ray need two slots only)
+SQUATS = replace(MINI, families=("squat",))
 
 
 def _frames(root: Path) -> pd.DataFrame:
@@ -39,8 +43,12 @@ def _frames(root: Path) -> pd.DataFrame:
                      ignore_index=True)
 
 
-def _arrays(root: Path) -> tuple[np.ndarray, np.ndarray]:
+def _arrays(root: Path, family: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(states, actions) of every frame in order; of one family's episodes when given."""
     frames = _frames(root)
+    if family is not None:
+        table = pd.read_parquet(root / EPISODES_TABLE)
+        frames = frames[frames["episode_index"].isin(table.loc[table["family"] == family, "episode_index"])]
     return np.stack(frames[schema.STATE_KEY].to_numpy()), np.stack(frames[schema.ACTION_KEY].to_numpy())
 
 
@@ -238,14 +246,23 @@ def test_lerobot_reads_it_and_act_trains_a_step(tiny_dataset):
     check_lerobot_reads_it_and_act_trains_a_step(tiny_dataset[0])
 
 
-def test_same_seed_same_episodes(tmp_path):
-    a = generate(MINI, tmp_path / "a", workers=1, progress=False)
-    b = generate(MINI, tmp_path / "b", workers=2, progress=False)  # worker count does not matter
-    assert a["episodes"] == b["episodes"] > 0
-    for x, y in zip(_arrays(tmp_path / "a"), _arrays(tmp_path / "b")):
+@pytest.fixture(scope="module")
+def mini(tmp_path_factory):
+    """MINI generated once with two workers: the reference the determinism, resume and Ray
+    runs must reproduce bit for bit."""
+    root = tmp_path_factory.mktemp("mini") / "dataset"
+    summary = generate(MINI, root, workers=2, progress=False)
+    return root, summary
+
+
+def test_same_seed_same_episodes(mini, tmp_path):
+    reference, summary = mini
+    again = generate(MINI, tmp_path / "one_worker", workers=1, progress=False)  # worker count does not matter
+    assert summary["episodes"] == again["episodes"] > 0
+    for x, y in zip(_arrays(reference), _arrays(tmp_path / "one_worker")):
         np.testing.assert_array_equal(x, y)
-    ta = pd.read_parquet(tmp_path / "a" / EPISODES_TABLE)
-    tb = pd.read_parquet(tmp_path / "b" / EPISODES_TABLE)
+    ta = pd.read_parquet(reference / EPISODES_TABLE)
+    tb = pd.read_parquet(tmp_path / "one_worker" / EPISODES_TABLE)
     assert list(ta["instruction"]) == list(tb["instruction"])
 
 
@@ -253,18 +270,25 @@ def _cli(*args, **kwargs):
     return subprocess.run([sys.executable, "-m", "wolfvla.cli", *args], capture_output=True, text=True, **kwargs)
 
 
-def test_resume_after_a_kill(tmp_path):
-    reference = tmp_path / "reference"
-    generate(MINI, reference, workers=1, progress=False)
+def _same_frames(root: Path, reference: Path, family: str) -> None:
+    """``root`` holds exactly the reference's episodes of ``family``, frame for frame."""
+    for x, y in zip(_arrays(reference, family), _arrays(root)):
+        assert len(x) > 0
+        np.testing.assert_array_equal(x, y)  # nothing lost, nothing duplicated, bit for bit
+
+
+def test_resume_after_a_kill(mini, tmp_path):
+    reference, _ = mini
     out = tmp_path / "killed"
     staging = Path(str(out) + ".staging")
-    config_path = tmp_path / "mini.json"
+    config_path = tmp_path / "squats.json"
     code = ("import json, sys; from wolfvla.generate import DatasetConfig, generate; "
-            f"cfg = DatasetConfig(**{{**json.load(open({str(config_path)!r})), 'families': ('squat', 'turn')}}); "
+            f"fields = json.load(open({str(config_path)!r})); "
+            "cfg = DatasetConfig(**{**fields, 'families': tuple(fields['families'])}); "
             "generate(cfg, sys.argv[1], workers=1, progress=False)")
     from dataclasses import asdict
 
-    config_path.write_text(json.dumps(asdict(MINI)))
+    config_path.write_text(json.dumps(asdict(SQUATS)))
     process = subprocess.Popen([sys.executable, "-c", code, str(out)], start_new_session=True)
     deadline = time.time() + 300
     while time.time() < deadline and not list((staging / "slots").glob("*.json")):
@@ -273,19 +297,16 @@ def test_resume_after_a_kill(tmp_path):
     os.killpg(process.pid, signal.SIGKILL)
     process.wait()
     assert staging.exists()
-    assert generate(MINI, out, resume=True, progress=False)["resumed_slots"] >= 1
+    assert generate(SQUATS, out, resume=True, progress=False)["resumed_slots"] >= 1
     assert validate(out) == []
-    for x, y in zip(_arrays(reference), _arrays(out)):
-        np.testing.assert_array_equal(x, y)  # nothing lost, nothing duplicated, bit for bit
+    _same_frames(out, reference, "squat")
 
 
-def test_ray_backend_gives_the_same_episodes(tmp_path):
+def test_ray_backend_gives_the_same_episodes(mini, tmp_path):
     pytest.importorskip("ray")
-    one = replace(MINI, families=("squat",), plans_per_family=1)
-    generate(one, tmp_path / "process", workers=1, progress=False)
-    generate(one, tmp_path / "ray", workers=2, backend="ray", progress=False)
-    for x, y in zip(_arrays(tmp_path / "process"), _arrays(tmp_path / "ray")):
-        np.testing.assert_array_equal(x, y)
+    reference, _ = mini
+    generate(SQUATS, tmp_path / "ray", workers=2, backend="ray", progress=False)
+    _same_frames(tmp_path / "ray", reference, "squat")
 
 
 @pytest.mark.parametrize("args,match", [

@@ -14,21 +14,13 @@ from wolfvla.dataset import schema
 from wolfvla.dataset.references import REFERENCES_DIR, iter_references, load_reference, reference_path
 from wolfvla.dataset.validate import validate
 from wolfvla.dataset.writer import EPISODES_TABLE, DatasetAssembler
-from wolfvla.generate import DatasetConfig, generate, staging_for
-from wolfvla.trajectory import ARRAYS, Trajectory
-
-ONE_SQUAT = DatasetConfig(families=("squat",), plans_per_family=1, perturbed_per_plan=0, horizon="S",
-                          repo_id="wolfvla/one-squat")
+from wolfvla.trajectory import ARRAYS
 
 
 @pytest.fixture(scope="module")
-def one_plan(tmp_path_factory):
+def one_plan(one_squat):
     """A one-episode dataset and the trajectory its episode was executed from (staged)."""
-    root = tmp_path_factory.mktemp("refs") / "dataset"
-    summary = generate(ONE_SQUAT, root, workers=1, keep_staging=True, progress=False)
-    assert summary["episodes"] == 1
-    executed = Trajectory.load(staging_for(root) / "trajectories" / "squat-000000.npz")
-    return root, executed
+    return one_squat
 
 
 def test_each_episode_keeps_the_plan_it_executed(one_plan):

@@ -89,20 +89,31 @@ class DatasetAssembler:
         """Write the tables and move the dataset into place. An existing ``root`` is
         replaced only with ``overwrite``; otherwise FileExistsError, raised before
         anything is touched (``finish`` can be called again)."""
-        if self.root.exists() and not overwrite:
-            raise FileExistsError(f"{self.root} exists; nothing replaced (the episodes stay in "
-                                  f"{self.building}, unfinished; finish(overwrite=True) replaces it)")
+        refuse_existing(self.root, self.building, overwrite)
         self.dataset.finalize()
         table = pd.DataFrame(self.rows)
-        table.to_parquet(self.building / EPISODES_TABLE, index=False)
-        (self.building / STATISTICS).write_text(statistics_markdown(table) + "\n")
-        (self.building / INFO).write_text(json.dumps(info, indent=1, default=str))
-        if self.root.is_dir() and not self.root.is_symlink():
-            shutil.rmtree(self.root)
-        elif self.root.exists() or self.root.is_symlink():
-            self.root.unlink()
-        self.building.rename(self.root)
+        write_tables_and_move(self.building, self.root, table, info)
         return table
+
+
+def refuse_existing(root: Path, building: Path, overwrite: bool) -> None:
+    """FileExistsError, before anything is touched, when ``root`` exists and may not be replaced."""
+    if root.exists() and not overwrite:
+        raise FileExistsError(f"{root} exists; nothing replaced (the episodes stay in "
+                              f"{building}, unfinished; finish(overwrite=True) replaces it)")
+
+
+def write_tables_and_move(building: Path, root: Path, table: pd.DataFrame, info: dict) -> None:
+    """wolfvla's tables (episodes, statistics, info) into the LeRobot dataset being built
+    at ``building``, then ``building`` renamed to ``root`` (replacing what is there)."""
+    table.to_parquet(building / EPISODES_TABLE, index=False)
+    (building / STATISTICS).write_text(statistics_markdown(table) + "\n")
+    (building / INFO).write_text(json.dumps(info, indent=1, default=str))
+    if root.is_dir() and not root.is_symlink():
+        shutil.rmtree(root)
+    elif root.exists() or root.is_symlink():
+        root.unlink()
+    building.rename(root)
 
 
 def write_dataset(root: Path, repo_id: str, episodes: Iterable[tuple], total: int, info: dict,

@@ -22,7 +22,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from wolfvla.generate.backends import check_backend, run_jobs
+from wolfvla.generate.backends import check_backend, in_order, run_jobs
 from wolfvla.generate.config import DEFAULT_NOISE, DatasetConfig, with_overrides
 from wolfvla.generate.slots import Chunk, chunks, family_tasks, ordered_chunks, run_chunk, run_slot
 from wolfvla.generate.staging import (STAGING_SUFFIX, OutputExists, Staging, check_output, check_writable, prepare,
@@ -31,7 +31,7 @@ from wolfvla.ocp.synthesize import ocp_fingerprint
 
 __all__ = [
     "DEFAULT_NOISE", "STAGING_SUFFIX", "Chunk", "DatasetConfig", "OutputExists", "Staging", "check_backend",
-    "check_output", "check_writable", "chunks", "family_tasks", "generate", "ordered_chunks", "prepare",
+    "check_output", "check_writable", "chunks", "family_tasks", "generate", "in_order", "ordered_chunks", "prepare",
     "run_chunk", "run_identity", "run_slot", "staging_for", "with_overrides",
 ]
 
@@ -55,22 +55,18 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, backend: str = 
     total_slots = sum(len(c.slots) for c in jobs)
     start = time.perf_counter()
     assembler = DatasetAssembler(out, config.repo_id)
-    finished: dict[int, list[dict]] = {}
     records: list[dict] = []
-    next_chunk, write_s = 0, 0.0
+    write_s = 0.0
     bar = tqdm(total=total_slots, desc="generating plans", unit="plan", disable=not progress)
-    for index, chunk_records in run_jobs(config, staging.root, jobs, workers, backend, address):
-        finished[index] = chunk_records
-        bar.update(len(chunk_records))
-        while next_chunk in finished:  # write every chunk whose predecessors are written
-            for record in finished.pop(next_chunk):
-                begin = time.perf_counter()
-                reference = staging.trajectory_path(record["family"], record["slot"])
-                for key in record["episodes"]:
-                    assembler.add(*staging.read_episode(key), reference=reference)
-                write_s += time.perf_counter() - begin
-                records.append(record)
-            next_chunk += 1
+    finished = run_jobs(config, staging.root, jobs, workers, backend, address)
+    for _, chunk_records in in_order(finished, lambda _, chunk: bar.update(len(chunk))):
+        for record in chunk_records:  # written once every earlier chunk is
+            begin = time.perf_counter()
+            reference = staging.trajectory_path(record["family"], record["slot"])
+            for key in record["episodes"]:
+                assembler.add(*staging.read_episode(key), reference=reference)
+            write_s += time.perf_counter() - begin
+            records.append(record)
         bar.set_postfix(episodes=len(assembler.rows),
                         rejected=sum(r["rejected_ocp"] + r["rejected_execution"] for r in records))
     bar.close()

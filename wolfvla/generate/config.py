@@ -70,9 +70,14 @@ class DatasetConfig:
 
 
 def with_overrides(config: DatasetConfig, families=None, episodes: int | None = None,
-                   seed: int | None = None) -> DatasetConfig:
-    """The preset's config with the CLI's --families / --episodes / --seed applied."""
+                   seed: int | None = None, dart_per_plan: int | None = None) -> DatasetConfig:
+    """The preset's config with the CLI's --families / --episodes / --seed / --dart-per-plan
+    applied (--episodes last: it counts each plan's rollouts)."""
     changes = {}
+    if dart_per_plan is not None:
+        if dart_per_plan < 0:
+            raise ValueError("--dart-per-plan must be at least 0")
+        changes["perturbed_per_plan"] = dart_per_plan
     if families:
         changes["families"] = tuple(families)
     if seed is not None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -101,9 +101,19 @@ def run_slot(config: DatasetConfig, staging: Staging, family: str, slot: int, pr
             if r > 0 and len(rollouts) == config.episodes_per_plan:
                 break
             noise = 0.0 if r == 0 else float(config.noise[family])
+            execution = ExecutionConfig(render=True, target_noise=noise, noise_seed=derive_seed(seed, "noise", r))
+            if r > 0:
+                # physics alone first (a twentieth of a rendered rollout; rendering does not
+                # change it): the frames of a rollout the expert does not recover from are
+                # never drawn, and about a third of the perturbed ones are discarded
+                start = time.perf_counter()
+                trial = execute(traj, robot, replace(execution, render=False))
+                timing["execute_s"] += time.perf_counter() - start
+                if not recovered(trial.report):
+                    record["discarded_perturbed"] += 1
+                    continue
             start = time.perf_counter()
-            episode = execute(traj, robot, ExecutionConfig(render=True, target_noise=noise,
-                                                           noise_seed=derive_seed(seed, "noise", r)))
+            episode = execute(traj, robot, execution)
             elapsed = time.perf_counter() - start
             render = episode.frames / episode.report["render_fps"] if episode.report["render_fps"] else 0.0
             timing["render_s"] += render

@@ -68,13 +68,15 @@ def staging_for(out: Path) -> Path:
 
 
 def run_identity(config: DatasetConfig) -> dict:
-    """What a resumed run must share with the run it continues: the configuration and
-    the OCP it solves with (``ocp_fingerprint``)."""
+    """What a resumed run must share with the run it continues: the configuration (any
+    dataclass: a generation's, a DAgger round's) and the OCP it solves with
+    (``ocp_fingerprint``)."""
     return {**json.loads(json.dumps(asdict(config), default=json_default)), "ocp_fingerprint": ocp_fingerprint()}
 
 
-def check_output(out: Path, config: DatasetConfig, resume: bool) -> None:
-    """Raise ValueError when the run cannot start here; leaves nothing behind."""
+def check_output(out: Path, config: DatasetConfig, resume: bool, identity: dict | None = None) -> None:
+    """Raise ValueError when the run cannot start here; leaves nothing behind.
+    ``identity``: what a resumed run must share (default ``run_identity(config)``)."""
     out = Path(out)
     staging = staging_for(out)
     if out.exists() and not out.is_dir():
@@ -86,7 +88,7 @@ def check_output(out: Path, config: DatasetConfig, resume: bool) -> None:
         if not staging.exists():
             raise OutputExists(f"{out} is a finished dataset (no {staging.name} to resume from)")
     config_file = staging / "config.json"
-    wanted = run_identity(config)
+    wanted = identity if identity is not None else run_identity(config)
     if staging.exists():
         if not resume:
             raise OutputExists(f"{staging} holds an unfinished run; use --resume to continue it")
@@ -113,12 +115,12 @@ def check_writable(out: Path) -> None:
     os.unlink(probe)
 
 
-def prepare(out: Path, config: DatasetConfig, resume: bool) -> Staging:
+def prepare(out: Path, config: DatasetConfig, resume: bool, identity: dict | None = None) -> Staging:
     """Check the output, then create (or reopen) the staging area."""
-    check_output(out, config, resume)
+    check_output(out, config, resume, identity)
     staging = staging_for(Path(out))
     config_file = staging / "config.json"
     staging.mkdir(parents=True, exist_ok=True)
     if not config_file.exists():
-        Staging(staging).write_json(config_file, run_identity(config))
+        Staging(staging).write_json(config_file, identity if identity is not None else run_identity(config))
     return Staging(staging)
