@@ -41,14 +41,17 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import pandas as pd
 
-from wolfvla.config import get_preset, smoke_mode
+from wolfvla.config import get_preset, smoke_mode, smoke_run
 from wolfvla.generate import generate
 from wolfvla.reports.notebook import setup_notebook
 
 SMOKE = smoke_mode()
 setup_notebook()
 work = Path(tempfile.mkdtemp())
-if SMOKE:  # one family, one plan: minutes on 2 cores
+cache_dir = work / "cache"
+if SMOKE and smoke_run() is not None:  # the test command's tiny dataset, its features already cached
+    dataset, cache_dir = smoke_run() / "dataset", smoke_run() / "cache"
+elif SMOKE:  # one family, one plan: minutes on 2 cores
     dataset = work / "dataset"
     generate(replace(get_preset("tiny").dataset, families=("squat",)), dataset, workers=2, progress=False)
 else:
@@ -82,7 +85,7 @@ plt.show()
 # %%
 from wolfvla.policy.vla.cache import build_feature_cache
 
-cache = build_feature_cache(dataset, config.vl_refresh_every, work / "cache", workers=2, progress=False)
+cache = build_feature_cache(dataset, config.vl_refresh_every, cache_dir, workers=2, progress=False)
 print(cache.path.name, "vision rows", cache.vision.shape, "instructions", len(cache.texts))
 
 # %% [markdown]
@@ -97,7 +100,7 @@ from wolfvla.policy.vla.train import TrainSettings, train_vla
 
 steps = 60 if SMOKE else 2000
 checkpoint = train_vla(dataset, work / "run", TrainSettings(steps=steps, save_every=steps, log_every=10),
-                       cache_dir=work / "cache", progress=False)
+                       cache_dir=cache_dir, progress=False)
 print(sorted(p.name for p in checkpoint.iterdir()))
 log = pd.read_csv(work / "run" / "train_log.csv")
 plt.figure(figsize=(5, 2.5))

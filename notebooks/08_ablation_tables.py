@@ -42,7 +42,7 @@ import matplotlib.pyplot as plt
 import pandas as pd
 from IPython.display import Image, Markdown, display
 
-from wolfvla.config import get_preset, smoke_mode
+from wolfvla.config import get_preset, smoke_mode, smoke_run
 from wolfvla.reports.notebook import setup_notebook
 from wolfvla.results_layout import RunsLayout
 
@@ -69,8 +69,9 @@ display(pd.DataFrame([{"variant": v.name, "row": v.label, "trains": v.reuses is 
 # ## A miniature results folder (smoke mode only)
 # The README's main job writes `data/runs/tiny/` (dataset, evaluations, WOLF-VLA's run).
 # In smoke mode the notebook makes its own small copy so that it runs on a clean
-# checkout: one squat plan, the expert's evaluation, the ablation study on two variants
-# and the robustness table for the expert.
+# checkout: one squat plan (under the test command, the tiny dataset its main job made),
+# the expert's evaluation, the ablation study on two variants and the robustness table
+# for the expert.
 
 # %%
 if SMOKE:
@@ -84,11 +85,17 @@ if SMOKE:
 
     layout = RunsLayout(Path(tempfile.mkdtemp()) / "tiny")
     preset = get_preset("tiny")
-    generate(replace(preset.dataset, families=("squat",)), layout.dataset, workers=2, progress=False)
+    cache = layout.root / "cache"
+    if smoke_run() is not None:  # the test command's tiny dataset, its features already cached
+        layout.root.mkdir(parents=True)
+        layout.dataset.symlink_to(smoke_run() / "dataset")
+        cache = smoke_run() / "cache"
+    else:
+        generate(replace(preset.dataset, families=("squat",)), layout.dataset, workers=2, progress=False)
     protocol = get_benchmark("tiny", families=("squat",))
     evaluate(ExpertPolicy(), protocol, layout.eval("expert"), references, progress=False)
     run_ablations(layout.dataset, layout.ablations, preset.ablations, "tiny", ("full", "no_language", "k1"),
-                  references, layout.root / "cache", progress=False)
+                  references, cache, progress=False)
     run_robustness(("expert",), protocol, PushConfig(count=1, force_n=150.0, earliest_s=0.3),
                    layout.root / "robustness", layout, layout.dataset, references, progress=False)
 

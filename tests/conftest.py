@@ -54,15 +54,18 @@ def references(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def main_job(tmp_path_factory, references):
-    """The README's main job on the tiny preset, run once per session (the dataset and
-    benchmark tests read its outputs): (report, figures folder, output folder)."""
-    from wolfvla.config import get_preset
-    from wolfvla.pipeline import run_main_job
+    """The README's main job on the tiny preset up to WOLF-VLA evaluated, run once per
+    session (the dataset, benchmark and policy tests read its outputs): (report, figures
+    folder, output folder). Its last stages, the studies and the paper, run where they are
+    tested (tests/reports/test_paper.py); the whole job, in one call, is a slow test
+    (tests/test_main_job.py)."""
+    from wolfvla.config import SMOKE_RUN, get_preset
+    from wolfvla.pipeline import run_results_stages
 
     figures = tmp_path_factory.mktemp("figures")
     out = tmp_path_factory.mktemp("run")
-    report = run_main_job(get_preset("tiny"), figures_dir=figures, out_dir=out, workers=2,
-                          references_dir=references.root)
+    report = run_results_stages(get_preset("tiny"), figures, out, workers=2, references_dir=references.root)
+    os.environ[SMOKE_RUN] = str(out)  # the notebooks' kernels, started later, train on its dataset
     return report, figures, out
 
 
@@ -79,3 +82,19 @@ def tiny_vla(main_job):
     report, _, out = main_job
     return {"dataset": out / "dataset", "cache": out / "cache", "run": out / "vla",
             "eval": out / "eval" / "wolfvla", "report": report["benchmark"]["wolfvla"]}
+
+
+@pytest.fixture(scope="session")
+def one_squat(tmp_path_factory):
+    """A one-episode dataset (one squat plan of horizon S, its nominal rollout, about 15 s)
+    and the trajectory its episode was executed from (staged): read by the dataset's
+    reference tests and the DAgger tests, which must leave it as it is."""
+    from wolfvla.generate import DatasetConfig, generate, staging_for
+    from wolfvla.trajectory import Trajectory
+
+    config = DatasetConfig(families=("squat",), plans_per_family=1, perturbed_per_plan=0, horizon="S",
+                           repo_id="wolfvla/one-squat")
+    root = tmp_path_factory.mktemp("refs") / "dataset"
+    summary = generate(config, root, workers=1, keep_staging=True, progress=False)
+    assert summary["episodes"] == 1
+    return root, Trajectory.load(staging_for(root) / "trajectories" / "squat-000000.npz")

@@ -1,10 +1,12 @@
-"""The README's main job runs end to end on the tiny preset (the session's ``main_job``)."""
+"""The README's main job runs end to end on the tiny preset (the session's ``main_job``
+up to WOLF-VLA; the whole job in one call with ``-m slow``)."""
 
 from __future__ import annotations
 
 import json
 
 import av
+import pytest
 
 from wolfvla.config import get_preset
 
@@ -83,3 +85,18 @@ def test_tiny_vla_trains_selects_and_is_evaluated(tiny_vla):
     lines = (run / "train_log.csv").read_text().splitlines()
     assert lines[0].startswith("step,loss") and len(lines) == 1 + steps // get_preset("tiny").vla.log_every
     assert (run / "loss.png").exists()
+
+
+@pytest.mark.slow
+def test_the_whole_main_job_in_one_call(tmp_path, references):
+    """``run_main_job`` as the README's first command runs it: every stage, its own checks
+    passed, the studies and the paper at the end (the session's fixture stops before them)."""
+    from wolfvla.pipeline import main_job_passed, run_main_job
+
+    report = run_main_job(get_preset("tiny"), figures_dir=tmp_path / "figures", out_dir=tmp_path / "run",
+                          workers=2, references_dir=references.root)
+    assert list(report) == ["preset", "stand", "ocp", "dataset", "figures", "benchmark", "studies", "paper"]
+    assert main_job_passed(report), report["benchmark"]
+    assert set(report["studies"]["ablations"]) == set(get_preset("tiny").ablations.variants)
+    assert set(report["studies"]["robustness"]) == {"expert", "clone", "clone_nominal_only", "wolfvla"}
+    assert report["paper"]["written"] > 0 and (tmp_path / "run" / "paper" / "table3.md").exists()

@@ -216,16 +216,13 @@ def main_job_passed(report: dict) -> bool:
             and benchmark["stand"]["success"] <= STAND_MAX_SUCCESS)
 
 
-def run_main_job(preset: Preset, figures_dir: Path | None = None,
-                 out_dir: Path | None = None, workers: int | None = None,
-                 references_dir: Path | None = None) -> dict:
-    """Every stage on ``preset``; results under the preset's folder of ``results_layout``
-    and figures under the project's ``figures/`` unless given."""
+def run_results_stages(preset: Preset, figures_dir: Path, out_dir: Path, workers: int,
+                       references_dir: Path | None = None) -> dict:
+    """The main job up to WOLF-VLA evaluated: RH5 standing, the OCP figure, the dataset
+    and Fig. 1, the benchmark of the reference policies and clones, WOLF-VLA. The studies
+    and the paper read what these leave in ``out_dir``."""
     from wolfvla.reports.dataset_figures import dataset_snapshots
 
-    figures_dir = Path(figures_dir) if figures_dir is not None else project_root() / "figures"
-    out_dir = Path(out_dir) if out_dir is not None else RunsLayout.for_preset(preset.name).root
-    workers = workers or min(2, os.cpu_count() or 1)
     report = {"preset": preset.name}
     report["stand"] = run_stand_stage(preset, figures_dir)
     report["ocp"] = run_ocp_figure_stage(figures_dir)
@@ -234,10 +231,27 @@ def run_main_job(preset: Preset, figures_dir: Path | None = None,
     report["figures"] = [_relative(figure)]
     report["benchmark"] = run_benchmark_stage(preset, out_dir / "dataset", out_dir, references_dir, workers)
     report["benchmark"]["wolfvla"] = run_vla_stage(preset, out_dir / "dataset", out_dir, references_dir, workers)
-    report["studies"] = run_studies_stage(preset, out_dir, references_dir, workers)
+    return report
+
+
+def run_paper_stage(preset: Preset, out_dir: Path) -> dict:
+    """The paper's tables and figures regenerated from everything under ``out_dir``."""
     from wolfvla.reports.paper import regenerate
 
     paper = regenerate(RunsLayout(out_dir), out_dir / "paper", preset.name)
-    report["paper"] = {"out": _relative(out_dir / "paper"), "written": len(paper.written),
-                       "missing": [what for what, _ in paper.missing]}
+    return {"out": _relative(out_dir / "paper"), "written": len(paper.written),
+            "missing": [what for what, _ in paper.missing]}
+
+
+def run_main_job(preset: Preset, figures_dir: Path | None = None,
+                 out_dir: Path | None = None, workers: int | None = None,
+                 references_dir: Path | None = None) -> dict:
+    """Every stage on ``preset``; results under the preset's folder of ``results_layout``
+    and figures under the project's ``figures/`` unless given."""
+    figures_dir = Path(figures_dir) if figures_dir is not None else project_root() / "figures"
+    out_dir = Path(out_dir) if out_dir is not None else RunsLayout.for_preset(preset.name).root
+    workers = workers or min(2, os.cpu_count() or 1)
+    report = run_results_stages(preset, figures_dir, out_dir, workers, references_dir)
+    report["studies"] = run_studies_stage(preset, out_dir, references_dir, workers)
+    report["paper"] = run_paper_stage(preset, out_dir)
     return report

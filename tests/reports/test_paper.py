@@ -17,11 +17,19 @@ from wolfvla.results_layout import RunsLayout
 
 
 @pytest.fixture(scope="module")
-def studied(main_job):
-    """The main job's results: its ablation study (the tiny preset's five paper variants)
-    and its robustness table, beside everything before them."""
-    report, _, out = main_job
-    return RunsLayout(out), report["studies"]
+def studied(main_job, references):
+    """The main job's last stages on its results: its ablation study (the tiny preset's
+    five paper variants), its robustness table and its paper, beside everything before them."""
+    from wolfvla.pipeline import run_paper_stage, run_studies_stage
+
+    _, _, out = main_job
+    preset = get_preset("tiny")
+    # one process: each of the study's evaluations is two episodes, and two worker processes
+    # would each start and load the policy (and its encoders) for one of them (measured: a
+    # fifth of the CPU time; the assertions below hold either way)
+    studies = run_studies_stage(preset, out, references.root, workers=1)
+    run_paper_stage(preset, out)
+    return RunsLayout(out), studies
 
 
 def test_the_ablation_study_trains_each_run_once_and_records_its_budget(studied, references):
