@@ -72,11 +72,13 @@ RUNGS = {r.name: r for r in [
          why="the narrow summary as a Gaussian sample, each nat priced in the loss (an information bottleneck)"),
     Rung("vl_task", "state_numbers", {"vl_path": "task"}, image=True,
          why="+ vision, language and numbers only as a cross-fitted estimate of the goal's offset (4 values)"),
+    Rung("vl_gated_resampled", "vl_gated", {"instruction_resampling": True},
+         why="the gated summary with resampled instructions (the defaults until 2026-12-19)"),
+    Rung("vl_gated_resampled_film", "vl_gated_resampled", {"film": "time+condition"},
+         why="the same + FiLM of every layer by [time, conditioning]"),
+    Rung("vl_variational_resampled", "vl_variational", {"instruction_resampling": True},
+         why="the variational summary with resampled instructions"),
     Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
-    Rung("wolfvla_film", "wolfvla", {"film": "time+condition"},
-         why="the defaults + FiLM of every layer by [time, conditioning]"),
-    Rung("wolfvla_variational", "wolfvla", {"vl_path": "variational"},
-         why="the defaults with the variational VL summary instead of the gated one"),
 ]}
 
 

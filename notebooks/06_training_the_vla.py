@@ -19,9 +19,9 @@
 # paper fine-tunes GR00T N1.5-3B; here the same shape is built from encoders that ship
 # inside PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2, both frozen) and one of two
 # action experts: the CPU default, a flow-matching MLP over the whole chunk conditioned
-# on a small vector (the state, the tags' numbers and a narrow, gated vision-language
-# summary), or GR00T's layout (`expert=dit`: a VL adapter and a DiT), the one a GPU
-# would train. Why the small vector: wide vision-language features name the training
+# on a small vector (the state, the tags' numbers and a narrow vision-language summary
+# whose every nat is priced), or GR00T's layout (`expert=dit`: a VL adapter and a DiT),
+# the one a GPU would train. Why the small vector: wide vision-language features name the training
 # episode, and a head given them memorises episodes instead of learning the feedback
 # law (`benchmarks/results/vla_probe.md`). From the command line:
 #

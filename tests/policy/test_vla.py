@@ -220,7 +220,7 @@ def test_checkpoint_round_trip_gives_identical_actions(tmp_path, expert):
     from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
 
     torch.manual_seed(0)
-    config = small_config(image_size=224, expert=expert)
+    config = small_config(image_size=224, expert=expert, **({"vl_path": "gated"} if expert == "mlp" else {}))
     policy = WolfVLAPolicy(config)
     if expert == "mlp":  # open the gated VL path, so that its weights must round-trip too
         with torch.no_grad():

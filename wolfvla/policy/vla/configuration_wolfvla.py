@@ -90,9 +90,12 @@ class WolfVLAConfig(PreTrainedConfig):
     The tanh gate alone did not do that on the probe: its penalty bounds the gate, not the
     projection behind it, which grows instead (25/40 over two seeds, 4 falls, the gates
     at |0.2| after training; ``benchmarks/results/vla_probe.md``).
+    The default is ``variational``: on the probe it held 18/20 with no fall where the gated
+    path with resampled instructions fell to 25/40.
     instruction_resampling (mlp training): each sample reads a random phrasing of its own
     plan's task (templates and training paraphrases filled with the plan's numbers), so
-    the words stop naming the episode.
+    the words stop naming the episode. Off by default: the one switch between the probe's
+    18/20 (``vl_variational``) and 18/40 (the same path with it on).
     vision_augmentation (mlp training): perturbed views (crop, shift, colour jitter) cached
     per refresh frame; each sample reads its clean frame or one of them (0: clean only).
     """
@@ -115,7 +118,7 @@ class WolfVLAConfig(PreTrainedConfig):
     mlp_layers: int = 3
     film: str = "none"
     state_encoding: str = "raw"
-    vl_path: str = "gated"
+    vl_path: str = "variational"
     vl_width: int = 8
     vl_dropout: float = 0.3
     vl_gate_penalty: float = 1e-3
@@ -124,7 +127,7 @@ class WolfVLAConfig(PreTrainedConfig):
     task_width: int = 256
     task_folds: int = 5
     task_steps: int = 1500
-    instruction_resampling: bool = True
+    instruction_resampling: bool = False
     instruction_phrasings: int = 24
     vision_augmentation: int = 0
 
