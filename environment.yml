@@ -32,6 +32,7 @@ dependencies:
       - pillow>=10
       - pandas>=2.2
       - pytest>=8
+      - pytest-xdist>=3.6
       - nbval>=0.11
       - jupyterlab>=4
       - ipykernel>=6

@@ -11,13 +11,35 @@ import wolfvla  # noqa: F401  (selects headless EGL rendering before any test im
 os.environ.setdefault("WOLFVLA_SMOKE", "1")  # inherited by the nbval kernels
 
 
+SHARED_FIXTURES = {"main_job", "references"}  # built once per session, minutes each
+
+
 def pytest_collection_modifyitems(config, items):
+    group_for_workers(items)
     if "slow" in (config.getoption("-m") or ""):
         return
     skip = pytest.mark.skip(reason="slow: run with -m slow")
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+def group_for_workers(items) -> None:
+    """Groups for pytest-xdist's ``--dist loadgroup`` (the test command runs two workers),
+    so that nothing built once per session is built twice: every test that reads the
+    session's main job or its reference cache, with the notebooks from 06 on (they train on
+    the main job's dataset; 08 reads the references 07 solved), on one worker in collection
+    order; notebooks 01-05 together, in order; every other file whole on either worker, so
+    that its module's fixtures are built once."""
+    for item in items:
+        path = item.path
+        if SHARED_FIXTURES & set(getattr(item, "fixturenames", ())) or (path.suffix == ".ipynb" and path.name >= "06"):
+            group = "main_job"
+        elif path.suffix == ".ipynb":
+            group = "notebooks"
+        else:
+            group = str(path.relative_to(item.config.rootpath))
+        item.add_marker(pytest.mark.xdist_group(group))
 
 
 @pytest.fixture(scope="session")
