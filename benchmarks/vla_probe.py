@@ -51,9 +51,9 @@ class Rung:
 
 
 RUNGS = {r.name: r for r in [
-    Rung("state_numbers", None, {"state_encoding": "raw", "numeric_tags": True, "vl_path": "none",
-                                 "instruction_resampling": False, "film": "none"}, image=False,
-         why="raw state + the tags' numbers as plain values and Fourier features; no VL"),
+    Rung("state_numbers", None, {"state_encoding": "raw", "numeric_tags": True, "numeric_tag_frequencies": 8,
+                                 "vl_path": "none", "instruction_resampling": False, "film": "none"}, image=False,
+         why="raw state + the tags' numbers as plain values and 8 Fourier frequencies; no VL"),
     Rung("state_numbers_film", "state_numbers", {"film": "time+condition"},
          why="+ FiLM of every layer by [time, conditioning] (one shared modulation)"),
     Rung("clone_features", "state_numbers", {"state_encoding": "clone", "numeric_tags": False},
@@ -79,6 +79,9 @@ RUNGS = {r.name: r for r in [
     Rung("vl_variational_resampled", "vl_variational", {"instruction_resampling": True},
          why="the variational summary with resampled instructions"),
     Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
+    Rung("wolfvla_fourier_numbers", "wolfvla", {"numeric_tag_frequencies": 8},
+         why="the defaults with 8 Fourier frequencies of the tags' numbers beside them (the defaults until "
+             "2026-12-21)"),
 ]}
 
 

@@ -6,13 +6,16 @@ samples/s from the feature cache, and the closed-loop latency against the 30 ms 
 Closed loop runs at two rates: the action module (K Euler steps of the expert over an
 H-step chunk) every step, the vision-language refresh (E_vis on the current frame and
 the VL module; instruction tokens are cached per text) every m steps, so the amortised
-cost per step is action + refresh / m; it must fit in 30 ms. Training speed is measured
+cost per step is action + refresh / m; it must fit in 30 ms (measured as the mean of
+``select_action`` over whole refresh periods; the slowest step, a refresh, is shown
+beside it: the refresh itself is not spread over the steps). Training speed is measured
 on batches read from the cache as ``wolfvla train`` reads them, at each expert's own
 batch size (256 for the MLP, 32 for the DiT), with the same fused AdamW; for the DiT
 also with E_vis run on the fly (what training without the cache would pay; video
 decoding, which it would also pay, is not counted). Ratios are to references measured
 in the same run (the 30 ms budget; the DiT's cached training). ``--json`` writes the
-default head's ``train_samples_per_s`` and ``closed_loop_ms_per_step`` (and the DiT's).
+default head's ``train_samples_per_s``, ``closed_loop_ms_per_step`` and
+``closed_loop_slowest_step_ms`` (and the DiT's).
 """
 
 from __future__ import annotations
@@ -41,6 +44,19 @@ def timed(fn, repeats: int, warmup: int = 2) -> float:
     return statistics.median(times)
 
 
+def stepped(fn, steps: int, warmup: int) -> tuple[float, float]:
+    """(mean, slowest) wall milliseconds of ``fn()`` over ``steps`` consecutive calls: a
+    closed loop's cost per step, its refresh steps included (a median would skip them)."""
+    for _ in range(warmup):
+        fn()
+    times = []
+    for _ in range(steps):
+        start = time.perf_counter()
+        fn()
+        times.append(1000 * (time.perf_counter() - start))
+    return statistics.fmean(times), max(times)
+
+
 def closed_loop(expert: str, repeats: int) -> dict:
     from lerobot.configs.types import FeatureType, PolicyFeature
 
@@ -62,9 +78,10 @@ def closed_loop(expert: str, repeats: int) -> dict:
         vision_ms = timed(lambda: policy.encoders.vision.forward_features(image), repeats)
         action_ms = timed(lambda: policy._sample(policy._condition(obs), context), repeats)
         policy.reset()
-        loop_ms = timed(lambda: policy.select_action(obs), 3 * repeats, warmup=3)
+        loop_ms, worst_ms = stepped(lambda: policy.select_action(obs), 3 * repeats * config.vl_refresh_every,
+                                    warmup=config.vl_refresh_every)
     return {"parameters": sum(p.numel() for p in policy.parameters()), "config": config, "action_ms": action_ms,
-            "refresh_ms": refresh_ms, "vision_ms": vision_ms, "loop_ms": loop_ms,
+            "refresh_ms": refresh_ms, "vision_ms": vision_ms, "loop_ms": loop_ms, "worst_ms": worst_ms,
             "amortised_ms": action_ms + refresh_ms / config.vl_refresh_every}
 
 
@@ -129,11 +146,14 @@ def main() -> None:
     print(f"\n| closed loop, ms | mlp | dit | mlp / 30 ms step |\n|---|---:|---:|---:|")
     for key, name in (("action_ms", "action module (K Euler steps)"), ("refresh_ms", "vision-language refresh"),
                       ("vision_ms", "  of which E_vis on one frame"), ("amortised_ms", "amortised per step"),
-                      ("loop_ms", "select_action, measured over steps")):
+                      ("loop_ms", "select_action, mean over steps (refreshes included)"),
+                      ("worst_ms", "select_action, slowest step (a refresh)")):
         print(f"| {name} | {loops['mlp'][key]:.1f} | {loops['dit'][key]:.1f} | "
               f"{loops['mlp'][key] / CONTROL_PERIOD_MS:.2f} |")
-    print(f"\nthe default fits the 30 ms control step: {'yes' if loops['mlp']['loop_ms'] <= CONTROL_PERIOD_MS else 'NO'}")
+    fits = loops["mlp"]["loop_ms"] <= CONTROL_PERIOD_MS
+    print(f"\nthe default fits the 30 ms control step on average: {'yes' if fits else 'NO'}")
     figures = {"threads": args.threads, "closed_loop_ms_per_step": round(loops["mlp"]["loop_ms"], 2),
+               "closed_loop_slowest_step_ms": round(loops["mlp"]["worst_ms"], 2),
                "dit_closed_loop_ms_per_step": round(loops["dit"]["loop_ms"], 2)}
 
     dataset = Path(args.dataset)

@@ -228,7 +228,7 @@ def test_tag_numbers_reach_the_head_standardised():
 
     policy = WolfVLAPolicy(small_config(vl_path="none"))
     texts = [f"Walk forward <DIST>{d:.2f} m</DIST> to the red cube" for d in np.linspace(1.25, 2.1, 20)]
-    numeric = numeric_tag_features(texts, 8).flatten(1).numpy()
+    numeric = numeric_tag_features(texts, policy.config.numeric_tag_frequencies).flatten(1).numpy()
     stats = training_statistics(numeric, np.zeros((20, 25)))["observation.state"]
     policy.set_numeric_statistics(stats["mean"], stats["std"])
     condition = policy._condition({"observation.state": torch.zeros(20, 63), "task": texts})

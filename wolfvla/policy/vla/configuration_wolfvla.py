@@ -47,7 +47,7 @@ class WolfVLAConfig(PreTrainedConfig):
     head: ``flow`` (flow matching, K Euler steps) or ``regression`` (one deterministic pass).
     time_schedule: ``beta`` (GR00T: tau = 0.999 (1 - u), u ~ Beta(1.5, 1)) or ``uniform``
     (the paper's literal tau ~ U(0, 1)).
-    numeric_tags: also feed the tags' parsed numbers as Fourier-feature tokens (not in the paper).
+    numeric_tags: also feed the tags' parsed numbers as tokens of their own (not in the paper).
     state_conditioning: ``token`` (GR00T: the state is one token of the expert's
     self-attention) or ``token+adaln`` (also added to the flow-time embedding that
     modulates every block, as DiT conditions on its class label: each action token then
@@ -56,9 +56,13 @@ class WolfVLAConfig(PreTrainedConfig):
     expert: ``mlp`` (the fast head) or ``dit`` (GR00T's layout); the settings below
     marked (mlp) apply to the first only.
     numeric_tags: feed the tags' parsed numbers: their plain values (scaled to [-1, 1])
-    and presence flags beside their Fourier features (a value between training distances
-    needs the plain value to interpolate; the probe's 20/20 row). The DiT reads them as
-    four tokens, the MLP as part of its conditioning vector.
+    and presence flags, with ``numeric_tag_frequencies`` Fourier features beside them
+    (0 by default). A value between training distances needs the plain value to
+    interpolate, and the Fourier features let the head tell the training distances apart
+    instead: on the probe the defaults reached 40/40 without them and 26/40 with 8
+    frequencies, the failures upright between the training distances
+    (``benchmarks/results/vla_probe.md``). The DiT reads them as four tokens, the MLP as
+    part of its conditioning vector.
     film (mlp): what modulates every layer (one shared FiLM) beside the concatenated inputs:
     ``none`` (the default: the plain MLP over [noisy chunk, time, conditioning], the
     prototype's), ``time`` (the flow time alone) or ``time+condition`` (the state and the
@@ -138,7 +142,7 @@ class WolfVLAConfig(PreTrainedConfig):
     vision_history_gap: int = 3
     max_instruction_tokens: int = 64
     numeric_tags: bool = True
-    numeric_tag_frequencies: int = 8
+    numeric_tag_frequencies: int = 0
     hidden_dim: int = 128
     num_heads: int = 4
     adapter_layers: int = 1

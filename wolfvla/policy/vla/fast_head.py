@@ -11,7 +11,7 @@ episodes instead of learning the correction from the state (it fell in every epi
 of the probe; ``benchmarks/results/vla_probe.md``). The head reads
 
 - the state (normalised, or the clone's hand-made features: ``state_encoding``),
-- the tags' numbers as plain values, presence flags and Fourier features,
+- the tags' numbers as plain values and presence flags (Fourier features optional),
 - and, by ``vl_path``, a vision-language summary: ``wide`` (concatenated as it is),
   ``narrow`` (a few attention-pooled dimensions with dropout, concatenated) or
   ``gated`` (the narrow summary added to every layer through a tanh gate that starts
