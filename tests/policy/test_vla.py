@@ -124,8 +124,10 @@ def test_padded_chunk_steps_do_not_count(expert):
     policy = WolfVLAPolicy(config)
     batch = synthetic_batch(config, b=4)
     batch["action_is_pad"][:, 8:] = True
+    torch.manual_seed(1)  # the same draws (the variational summary samples in training) for both losses
     loss, _ = policy(batch)
     batch["action"][:, 8:] += 100.0  # changing padded targets changes nothing
+    torch.manual_seed(1)
     assert torch.isclose(policy(batch)[0], loss)
 
 
