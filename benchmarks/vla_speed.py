@@ -32,28 +32,27 @@ CONTROL_PERIOD_MS = 30.0
 EXPERTS = ("mlp", "dit")
 
 
-def timed(fn, repeats: int, warmup: int = 2) -> float:
-    """Median wall time of ``fn()`` in milliseconds."""
+def wall_times(fn, calls: int, warmup: int) -> list[float]:
+    """Wall milliseconds of each of ``calls`` consecutive ``fn()``, after ``warmup`` untimed."""
     for _ in range(warmup):
         fn()
     times = []
-    for _ in range(repeats):
+    for _ in range(calls):
         start = time.perf_counter()
         fn()
         times.append(1000 * (time.perf_counter() - start))
-    return statistics.median(times)
+    return times
+
+
+def timed(fn, repeats: int, warmup: int = 2) -> float:
+    """Median wall time of ``fn()`` in milliseconds."""
+    return statistics.median(wall_times(fn, repeats, warmup))
 
 
 def stepped(fn, steps: int, warmup: int) -> tuple[float, float]:
     """(mean, slowest) wall milliseconds of ``fn()`` over ``steps`` consecutive calls: a
     closed loop's cost per step, its refresh steps included (a median would skip them)."""
-    for _ in range(warmup):
-        fn()
-    times = []
-    for _ in range(steps):
-        start = time.perf_counter()
-        fn()
-        times.append(1000 * (time.perf_counter() - start))
+    times = wall_times(fn, steps, warmup)
     return statistics.fmean(times), max(times)
 
 
