@@ -54,6 +54,8 @@ RUNGS = {r.name: r for r in [
     Rung("state_numbers", None, {"state_encoding": "raw", "numeric_tags": True, "numeric_tag_frequencies": 8,
                                  "vl_path": "none", "instruction_resampling": False, "film": "none"}, image=False,
          why="raw state + the tags' numbers as plain values and 8 Fourier frequencies; no VL"),
+    Rung("state_numbers_plain", "state_numbers", {"numeric_tag_frequencies": 0},
+         why="the tags' numbers as plain values only (the defaults' numbers); no VL: the default's twin without VL"),
     Rung("state_numbers_film", "state_numbers", {"film": "time+condition"},
          why="+ FiLM of every layer by [time, conditioning] (one shared modulation)"),
     Rung("clone_features", "state_numbers", {"state_encoding": "clone", "numeric_tags": False},
