@@ -98,8 +98,9 @@ class WolfVLAConfig(PreTrainedConfig):
     path with resampled instructions fell to 25/40.
     instruction_resampling (mlp training): each sample reads a random phrasing of its own
     plan's task (templates and training paraphrases filled with the plan's numbers), so
-    the words stop naming the episode. Off by default: the one switch between the probe's
-    18/20 (``vl_variational``) and 18/40 (the same path with it on).
+    the words stop naming the episode. Off by default: it was the one switch between the
+    probe's 18/20 (``vl_variational``, one seed) and 18/40 (the same path with it on), a
+    difference that seed variance may explain (two seeds of one setting gave 19/20 and 7/20).
     vision_augmentation (mlp training): perturbed views (crop, shift, colour jitter) cached
     per refresh frame; each sample reads its clean frame or one of them (0: clean only).
     """
