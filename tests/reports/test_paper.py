@@ -179,3 +179,27 @@ def test_safety_and_robustness_tables_from_records():
     pushed = table.assign(success=25.0, fell=50.0)
     markdown, _ = robustness_table({"clone": {"nominal": table, "push": pushed}}, {"count": 2, "force_n": 60.0})
     assert "| clone | 4 | 75.0 | 25.0 | -50.0 | 0.0 | 50.0 |" in markdown
+
+
+def test_every_ablation_switch_names_a_real_setting():
+    """A variant is one switch from the default: each of its keys is a field of the settings
+    it changes, its value differs from the default, and a reused run exists."""
+    from dataclasses import fields
+
+    from wolfvla.benchmark.protocol import BenchmarkConfig
+    from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
+    from wolfvla.policy.vla.train import TrainSettings
+    from wolfvla.studies.ablations import VARIANTS
+
+    defaults = WolfVLAConfig()
+    settings = {"train": {f.name for f in fields(TrainSettings)}, "config": {f.name for f in fields(WolfVLAConfig)},
+                "inference": {f.name for f in fields(WolfVLAConfig)},
+                "protocol": {f.name for f in fields(BenchmarkConfig)}}
+    for variant in VARIANTS.values():
+        for kind, names in settings.items():
+            switch = getattr(variant, kind)
+            assert set(switch) <= names, (variant.name, kind, set(switch) - names)
+            if kind in ("config", "inference"):
+                assert all(getattr(defaults, k) != v for k, v in switch.items()), variant.name
+        assert variant.reuses is None or VARIANTS[variant.reuses].reuses is None, variant.name
+    assert VARIANTS["fourier_numbers"].config == {"numeric_tag_frequencies": 8}

@@ -65,6 +65,8 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
             paper="Groot-N1 w.o vision"),
     Variant("proprio", "proprio state (no world pose)", train={"state": "proprio"}, protocol={"state": "proprio"}),
     Variant("no_numeric_tags", "w/o the tags' numbers as values", config={"numeric_tags": False}),
+    Variant("fourier_numbers", "+ 8 Fourier frequencies of the tags' numbers (plain values only by default)",
+            config={"numeric_tag_frequencies": 8}),
     Variant("vl_narrow", "VL summary concatenated, no bottleneck (variational by default)", config={"vl_path": "narrow"}),
     Variant("vl_gated", "VL summary through a tanh gate (variational by default)", config={"vl_path": "gated"}),
     Variant("vl_width32", "VL summary 32 wide (8 by default)", config={"vl_width": 32}),
