@@ -188,7 +188,7 @@ def commit() -> str:
 
 
 def write_table(out: Path, rungs: list[str], states: list[str], seeds: list[int]) -> Path:
-    from wolfvla.benchmark.statistics import rate_with_interval
+    from wolfvla.intervals import rate_with_interval
 
     lines = ["# The walk-forward probe ladder", "",
              f"Exam: the `small` protocol's 20 walk-forward S episodes (unseen motions, held-out object-colour "

@@ -5,9 +5,14 @@ closed loop in MuJoCo, per family with 95% Wilson intervals.
     .venv/bin/python benchmarks/vla_small.py --dataset data/small/dataset --out data/small/study \\
         [--seeds 0 1] [--states full proprio] [--jobs 2] [--records benchmarks/results/small]
 
-Every piece resumes (each training from its last checkpoint, each evaluation from its
+``--out`` is laid out as a preset's results folder (``wolfvla.results_layout``):
+``eval/expert``, ``eval/clone``, ``eval/wolfvla/seed<S>`` (each seed's run and its
+evaluation; ``eval/wolfvla`` pools the seeds) and ``eval/wolfvla-proprio``. Every piece
+resumes (each training from its last checkpoint, each evaluation from its
 ``episodes.jsonl``), so a run cut short continues where it stopped. ``--records`` copies
-the table and each run's small records (no checkpoints) into the repository.
+the table, every evaluation's records (no checkpoints) and the dataset's episode table
+into the repository in the same layout, so that ``wolfvla paper --results RECORDS``
+regenerates the tables from them alone.
 """
 
 from __future__ import annotations
@@ -31,16 +36,16 @@ STAIRS = ("stairs_up", "stairs_up_down")
 
 def reference(out: Path, dataset: Path, policy: str, workers: int = 1) -> Path:
     """The expert or the clone (fit from the dataset inside ``evaluate``) on the protocol."""
-    folder = out / policy
+    folder = out / "eval" / policy
     if not (folder / "aggregate.csv").exists():
         run_logged(wolfvla("evaluate", "--policy", policy, *PROTOCOL, "--dataset", str(dataset), "--workers",
-                           str(workers), "--out", str(folder)), out / f"{policy}.log")
+                           str(workers), "--out", str(folder)), out / "logs" / f"{policy}.log")
     return folder
 
 
 def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None) -> Path:
     """Train (or resume) and evaluate the default WOLF-VLA, image on, tagged instructions."""
-    folder = out / ("wolfvla" if state == "full" else f"wolfvla-{state}") / f"seed{seed}"
+    folder = out / "eval" / run_name(state) / f"seed{seed}"
     train = folder / "train"
     step_args = ["--steps", str(steps)] if steps else []
     if not trained(train, steps or 25_000):
@@ -51,6 +56,10 @@ def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None) -> P
         run_logged(wolfvla("evaluate", "--policy", str(train), *PROTOCOL, "--dataset", str(dataset), "--workers", "1",
                            "--out", str(folder)), folder / "log.txt")
     return folder
+
+
+def run_name(state: str) -> str:
+    return "wolfvla" if state == "full" else f"wolfvla-{state}"
 
 
 def episodes(folder: Path) -> list[dict]:
@@ -73,7 +82,7 @@ def average(rates: dict[str, tuple[int, int]], families: tuple[str, ...]) -> str
 
 
 def table_rows(label: str, records: list[dict]) -> str:
-    from wolfvla.benchmark.statistics import rate_with_interval
+    from wolfvla.intervals import rate_with_interval
 
     rates = family_rates(records)
     cells = [rate_with_interval(k, n) if n else "-" for k, n in rates.values()]
@@ -93,10 +102,10 @@ def write_table(out: Path, command: str) -> Path:
              "| policy | episodes | " + " | ".join(FAMILIES) + " | avg 7 | avg paper 4 | fell |",
              "|---|---:|" + "---|" * len(FAMILIES) + "---:|---:|---:|"]
     for policy in ("expert", "clone"):
-        if (out / policy / "aggregate.csv").exists():
-            lines.append(table_rows(policy, episodes(out / policy)))
+        if (out / "eval" / policy / "aggregate.csv").exists():
+            lines.append(table_rows(policy, episodes(out / "eval" / policy)))
     for run in ("wolfvla", "wolfvla-proprio"):
-        folders = sorted(p.parent for p in (out / run).glob("seed*/aggregate.csv"))
+        folders = sorted(p.parent for p in (out / "eval" / run).glob("seed*/aggregate.csv"))
         for folder in folders:
             lines.append(table_rows(f"{run} {folder.name}", episodes(folder)))
         if len(folders) > 1:
@@ -112,10 +121,25 @@ def write_table(out: Path, command: str) -> Path:
     return path
 
 
-def publish(out: Path, records: Path) -> None:
-    """``vla_small.md`` and every evaluated run's records into ``records``."""
-    runs = sorted(out.glob("*/aggregate.csv")) + sorted(out.glob("*/seed*/aggregate.csv"))
+def pool(out: Path, states: list[str]) -> None:
+    """``eval/wolfvla[-proprio]``: each run's seeds pooled into one evaluation."""
+    from wolfvla.benchmark.results import pool_seeds
+
+    for state in states:
+        if any((out / "eval" / run_name(state)).glob("seed*/aggregate.csv")):
+            pool_seeds(out / "eval" / run_name(state))
+
+
+def publish(out: Path, records: Path, dataset: Path) -> None:
+    """``vla_small.md``, every evaluation's records (the seeds' and their pooled aggregate)
+    and the dataset's episode table (its statistics) into ``records``."""
+    import shutil
+
+    runs = sorted(out.glob("eval/*/aggregate.csv")) + sorted(out.glob("eval/*/seed*/aggregate.csv"))
     publish_records(out / "vla_small.md", [p.parent for p in runs], out, records)
+    meta = records / "dataset" / "meta"
+    meta.mkdir(parents=True, exist_ok=True)
+    shutil.copy(dataset / "meta" / "wolfvla_episodes.parquet", meta / "wolfvla_episodes.parquet")
 
 
 def main() -> None:
@@ -144,8 +168,9 @@ def main() -> None:
                     for state in args.states for seed in args.seeds]
         for future in futures:
             print(f"done: {future.result()}", file=sys.stderr)
+    pool(args.out, args.states)
     report(write_table(args.out, "benchmarks/vla_small.py " + " ".join(sys.argv[1:])),
-           lambda: publish(args.out, args.records) if args.records else None, started)
+           lambda: publish(args.out, args.records, args.dataset) if args.records else None, started)
 
 
 if __name__ == "__main__":

@@ -36,7 +36,7 @@ RULES = [
     ("wolfvla.sim.safety", ("wolfvla.benchmark", "wolfvla.env.wolfvla_env", "wolfvla.task")),
 ]
 # the benchmark's examiner and scoring (its policy interface, policies and lerobot_policy, is not)
-EXAMINER = tuple(f"wolfvla.benchmark.{m}" for m in ("protocol", "metrics", "results", "selection", "statistics",
+EXAMINER = tuple(f"wolfvla.benchmark.{m}" for m in ("protocol", "metrics", "results", "selection",
                                                     "unseen"))
 # read by their sources only (loading them in a fresh process would add nothing: their
 # dependencies on the layers above would all sit inside functions)

@@ -7,6 +7,7 @@ the rest with the command that makes it."""
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import replace
 
 import pandas as pd
@@ -135,6 +136,102 @@ def test_paper_writes_every_table_it_has_results_for_and_names_the_rest(studied,
     assert "| expert | 2 | 100.0 |" in robustness and "2 x 60 N" in robustness
     # the main job wrote its own paper beside its results
     assert "**w/o vision**" in (layout.root / "paper" / "table3.md").read_text()
+
+
+def _records_only(layout, into):
+    """The results tree as the repository keeps it: every evaluation's records, the
+    ablations' and robustness runs' records, the dataset's episode table; no dataset, no
+    checkpoints, no cache."""
+    import shutil
+
+    for path in layout.root.rglob("*"):
+        relative = path.relative_to(layout.root)
+        keep = path.name in ("aggregate.csv", "episodes.jsonl", "summary.json", "protocol.json", "variant.json",
+                             "train_log.csv", "wolfvla_train.json", "wolfvla_episodes.parquet")
+        if path.is_file() and keep and relative.parts[0] not in ("paper", "cache") and "checkpoints" not in relative.parts:
+            (into / relative).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy(path, into / relative)
+
+
+def test_paper_from_records_alone_pools_seeds_and_gives_intervals(studied, tmp_path):
+    """``wolfvla paper --results DIR`` on records alone: the tables, a policy evaluated with
+    two training seeds pooled (twice the episodes, the same rates), every task's rate with
+    its interval and counts; what needs the dataset itself is named missing."""
+    import shutil
+
+    from wolfvla.benchmark.results import pool_seeds
+    from wolfvla.cli import main
+
+    layout, _ = studied
+    records = tmp_path / "records"
+    _records_only(layout, records)
+    assert not (records / "dataset" / "meta" / "info.json").exists()
+    one = records / "eval" / "wolfvla"
+    for seed in ("seed0", "seed1"):  # the same run as two seeds: pooling doubles n, keeps the rates
+        (one / seed).mkdir()
+        for name in ("aggregate.csv", "episodes.jsonl", "summary.json", "protocol.json"):
+            shutil.copy(one / name, one / seed / name)
+    single = pd.read_csv(one / "aggregate.csv")
+    for name in ("aggregate.csv", "episodes.jsonl", "summary.json", "protocol.json"):
+        (one / name).unlink()
+    pool_seeds(one)
+    pooled = pd.read_csv(one / "aggregate.csv")
+    assert not (one / "episodes.jsonl").exists()
+    assert pooled["episodes"].sum() == 2 * single["episodes"].sum()
+    merged = single.merge(pooled, on=["family", "horizon", "distractors"], suffixes=("", "_pooled"))
+    assert len(merged) == len(single) and (merged["success"] == merged["success_pooled"]).all()
+    assert json.loads((one / "summary.json").read_text())["config"]["seeds"] == ["seed0", "seed1"]
+
+    out = tmp_path / "paper"
+    assert main(["paper", "--preset", "tiny", "--results", str(records), "--out", str(out)]) == 0
+    for name in ("table1", "table2", "table2_intervals", "table3", "table3_intervals", "dataset_statistics",
+                 "robustness", "safety"):
+        assert (out / f"{name}.md").stat().st_size > 0, name
+    intervals = (out / "table2_intervals.md").read_text()
+    n = int(2 * single["episodes"].sum())
+    row = next(line for line in intervals.splitlines() if line.startswith("| wolfvla |"))
+    assert row.startswith(f"| wolfvla | {n} |") and f"(n={n})" in row  # the seven tasks' average
+    counts = re.findall(r"\((\d+)/(\d+)\)", row)
+    assert sum(int(total) for _, total in counts) == n and all(int(k) <= int(total) for k, total in counts)
+    assert "**w/o vision**" in (out / "table3.md").read_text()
+    assert "w/o vision" in (out / "table3_intervals.md").read_text()
+    missing = json.loads((out / "paper.json").read_text())["missing"]
+    assert any("Fig. 1" in m["what"] for m in missing)
+
+
+def test_pooling_refuses_seeds_examined_differently(studied, tmp_path):
+    import shutil
+
+    from wolfvla.benchmark.results import pool_seeds
+
+    layout, _ = studied
+    for seed in ("seed0", "seed1"):
+        shutil.copytree(layout.eval("wolfvla"), tmp_path / "wolfvla" / seed)
+    protocol = json.loads((tmp_path / "wolfvla" / "seed1" / "protocol.json").read_text())
+    protocol["protocol"]["instruction"] = "empty"
+    (tmp_path / "wolfvla" / "seed1" / "protocol.json").write_text(json.dumps(protocol))
+    with pytest.raises(ValueError, match="another protocol"):
+        pool_seeds(tmp_path / "wolfvla")
+    assert not (tmp_path / "wolfvla" / "aggregate.csv").exists()
+    with pytest.raises(FileNotFoundError):
+        pool_seeds(tmp_path / "nothing")
+
+
+def test_interval_table_counts_soft_success_on_the_stairs_and_averages_like_for_like():
+    from wolfvla.reports.tables import success_intervals_table
+
+    def record(family, success, soft=None, fell=False):
+        return {"family": family, "success": success, "soft_success": soft, "fell": fell}
+
+    records = {"a": [record("walk_forward", True), record("walk_forward", False, fell=True),
+                     record("stairs_up", False, soft=True), record("stairs_up", False, soft=False)]}
+    markdown, latex = success_intervals_table(records)
+    row = markdown.splitlines()[2]
+    assert row.startswith("| a | 4 | 50% [9, 91] (1/2) | 50% [9, 91] (1/2) |")  # WF, then W.CS.U by soft success
+    assert row.endswith("| - | - | 1 |")  # WA and W.CS.U/D were not examined: no average
+    full = {"b": [record(f, True, soft=True) for f in ("walk_forward", "walk_around", "stairs_up", "stairs_up_down")]}
+    assert "| 100.0 [51, 100] (n=4) | - |" in success_intervals_table(full)[0]
+    assert r"50\%" in latex
 
 
 def test_paper_without_results_says_what_to_run(tmp_path):

@@ -175,8 +175,12 @@ def add_paper(sub) -> None:
                                        "nothing is trained or rolled out. Missing results are named with the "
                                        "command that makes them.")
     paper.add_argument("--preset", default="tiny", choices=sorted(PRESETS))
-    paper.add_argument("--runs", metavar="DIR", help=RUNS_HELP)
-    paper.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/paper")
+    where = paper.add_mutually_exclusive_group()
+    where.add_argument("--runs", metavar="DIR", help=RUNS_HELP)
+    where.add_argument("--results", metavar="DIR",
+                       help="one preset's results folder itself, in the same layout (e.g. the records committed "
+                            "under benchmarks/results/small): records alone suffice")
+    paper.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/paper (with --results: DIR/paper)")
     paper.set_defaults(func=cmd_paper)
 
 
@@ -184,7 +188,7 @@ def cmd_paper(args) -> int:
     from wolfvla.reports.paper import regenerate
     from wolfvla.results_layout import RunsLayout
 
-    layout = RunsLayout.for_preset(args.preset, args.runs)
+    layout = RunsLayout(Path(args.results)) if args.results else RunsLayout.for_preset(args.preset, args.runs)
     if not layout.root.is_dir():
         raise UsageError(f"no results for preset {args.preset} under {layout.root}; run "
                          f"`wolfvla run --preset {args.preset}` first")

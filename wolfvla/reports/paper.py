@@ -23,8 +23,8 @@ from matplotlib.figure import Figure
 
 from wolfvla.dataset.stats import ABBREVIATIONS
 from wolfvla.files import read_json_lines, write_text_atomically
-from wolfvla.reports.tables import (STAIRS, ablation_table, comparison_table, robustness_table, safety_table,
-                                    table1)
+from wolfvla.reports.tables import (INTERVALS_INTRO, STAIRS, ablation_table, comparison_table, robustness_table,
+                                    safety_table, success_intervals_table, table1)
 from wolfvla.results_layout import RunsLayout
 
 POLICY_ORDER = ("wolfvla", "act", "diffusion", "clone", "clone_nominal_only", "expert", "stand", "zero")
@@ -38,7 +38,13 @@ def read_aggregate(folder: Path | str) -> pd.DataFrame | None:
 
 
 def read_episodes(folder: Path | str) -> list[dict]:
-    return read_json_lines(Path(folder) / "episodes.jsonl")
+    """An evaluation's episode records; one pooled over training seeds (``aggregate.csv``
+    beside ``seed<S>/`` folders, ``wolfvla.benchmark.results.pool_seeds``) reads every
+    seed's."""
+    folder = Path(folder)
+    if (folder / "episodes.jsonl").exists():
+        return read_json_lines(folder / "episodes.jsonl")
+    return [r for path in sorted(folder.glob("seed*/episodes.jsonl")) for r in read_json_lines(path)]
 
 
 def evaluated_policies(layout: RunsLayout) -> dict[str, Path]:
@@ -59,6 +65,16 @@ def ablation_results(folder: Path | str) -> dict[str, pd.DataFrame]:
         if record.get("finished") and table is not None:
             found.append((record.get("index", 99), record["variant"]["label"], table))
     return {label: table for _, label, table in sorted(found, key=lambda item: item[0])}
+
+
+def ablation_records(folder: Path | str) -> dict[str, list[dict]]:
+    """Finished variants' episode records, in the study's order: label -> records."""
+    found = []
+    for record_path in sorted(Path(folder).glob("*/variant.json")):
+        record = json.loads(record_path.read_text())
+        if record.get("finished") and (record_path.parent / "eval" / "episodes.jsonl").exists():
+            found.append((record.get("index", 99), record["variant"]["label"], read_episodes(record_path.parent / "eval")))
+    return {label: records for _, label, records in sorted(found, key=lambda item: item[0])}
 
 
 # -- figures -------------------------------------------------------------------------------------
@@ -194,10 +210,17 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str) -> PaperReport:
                                    f"--policy {layout.root}/baselines/{baseline} --preset {preset} --dataset "
                                    f"{layout.dataset} --out {layout.eval(baseline)}"))
 
+    # the same policies per task with n and 95% intervals (Table II's cells are averages)
+    if tables:
+        _write_table(out, "table2_intervals", success_intervals_table(
+            {name: read_episodes(folder) for name, folder in evaluated.items()}), report, INTERVALS_INTRO)
+
     # Table III: the ablations
     variants = ablation_results(layout.ablations)
     if variants:
         _write_table(out, "table3", ablation_table(variants, published.TABLE_III), report)
+        _write_table(out, "table3_intervals", success_intervals_table(ablation_records(layout.ablations)), report,
+                     INTERVALS_INTRO)
     else:
         report.missing.append(("Table III: the ablations (ablations/)", f"wolfvla ablate --preset {preset}"))
 
@@ -224,7 +247,10 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str) -> PaperReport:
         _write_table(out, "dataset_statistics", (markdown, "\n".join(latex)), report)
         from wolfvla.reports.dataset_figures import dataset_snapshots
 
-        report.written.append(dataset_snapshots(layout.dataset, out / "fig1_snapshots.png").name)
+        if (layout.dataset / "meta" / "info.json").exists():  # the frames: the whole dataset, not its records
+            report.written.append(dataset_snapshots(layout.dataset, out / "fig1_snapshots.png").name)
+        else:
+            report.missing.append(("Fig. 1's snapshots (the dataset's videos)", main))
     else:
         report.missing.append(("the dataset statistics and Fig. 1 (dataset/)", main))
 
@@ -262,6 +288,7 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str) -> PaperReport:
     for name in [n for n in ("wolfvla", "clone") if n in records and records[n]]:
         report.written.append(rom_comparison(records[name], name, out / f"rom_{name}.png").name)
     logs = {"WOLF-VLA": layout.vla / "train_log.csv"} if (layout.vla / "train_log.csv").exists() else {}
+    logs.update({f"WOLF-VLA {p.parent.name}": p for p in sorted(layout.eval("wolfvla").glob("seed*/train_log.csv"))})
     logs.update({p.parent.parent.name: p for p in sorted(layout.ablations.glob("*/train/train_log.csv"))})
     if logs:
         report.written.append(loss_curves(logs, out / "loss_curves.png").name)

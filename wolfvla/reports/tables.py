@@ -246,3 +246,47 @@ def safety_table(records: dict[str, list[dict]], reference: str = "expert") -> t
         ratio = t["energy_per_m"] / base if np.isfinite(base) and base > 0 else float("nan")
         rows.append(cells + [_fmt(t["energy_per_m"]), "-" if not np.isfinite(ratio) else f"{ratio:.2f}"])
     return _markdown_and_latex(header, rows, "lrr" + "rr" * len(SAFETY_LIMITS) + "rr")
+
+
+PAPER_FAMILIES = ("walk_forward", "walk_around", "stairs_up", "stairs_up_down")  # the paper's Table I tasks
+INTERVALS_INTRO = ("Success per task (stairs: soft success, as Table I) with its 95% Wilson interval and the counts "
+                   "behind it. Averages are unweighted means of the task rates: over the paper's four tasks (WF, WA, "
+                   "W.CS.U, W.CS.U/D; like for like with its Table I) and over all seven; '-' where a policy was not "
+                   "examined on every task the average needs. The interval beside an average is the Wilson "
+                   "interval of the pooled counts (the same rate when every task has the same number of episodes).")
+
+
+def _counts(records: list[dict], family: str) -> tuple[int, int]:
+    """(successes, episodes) of one task; the stairs count soft success (an episode without
+    a soft-success record counts as a failure)."""
+    chosen = [r for r in records if r["family"] == family]
+    key = "soft_success" if family in STAIRS else "success"
+    return sum(bool(r.get(key)) for r in chosen), len(chosen)
+
+
+def _average_cell(counts: dict[str, tuple[int, int]], families: tuple[str, ...]) -> str:
+    from wolfvla.intervals import wilson_interval
+
+    if not all(counts.get(f, (0, 0))[1] for f in families):
+        return "-"
+    mean = 100 * float(np.mean([k / n for k, n in (counts[f] for f in families)]))
+    k, n = (sum(counts[f][i] for f in families) for i in (0, 1))
+    low, high = wilson_interval(k, n)
+    return f"{mean:.1f} [{100 * low:.0f}, {100 * high:.0f}] (n={n})"
+
+
+def success_intervals_table(records: dict[str, list[dict]]) -> tuple[str, str]:
+    """One row per policy (or variant) from its episode records: every task's success with
+    its 95% Wilson interval and counts, the averages over the paper's four tasks and all
+    seven, and the falls."""
+    from wolfvla.intervals import rate_with_interval
+
+    families = [f for f in ABBREVIATIONS if any(r["family"] == f for part in records.values() for r in part)]
+    header = ["Policy", "Episodes"] + [ABBREVIATIONS[f] for f in families] + ["Avg. paper's 4", "Avg. all 7", "Fell"]
+    rows = []
+    for label, part in records.items():
+        counts = {f: _counts(part, f) for f in families}
+        cells = [rate_with_interval(k, n) if n else "-" for k, n in counts.values()]
+        rows.append([label, str(len(part)), *cells, _average_cell(counts, PAPER_FAMILIES),
+                     _average_cell(counts, tuple(ABBREVIATIONS)), str(sum(bool(r["fell"]) for r in part))])
+    return _markdown_and_latex(header, rows, "lr" + "r" * (len(families) + 3))

@@ -22,7 +22,7 @@ COLUMNS = ("family", "states", "recovers at time index", "recovers at nearest ph
 
 def label_quality_table(result: dict) -> str:
     """The markdown table of ``measure_label_quality``'s result."""
-    from wolfvla.benchmark.statistics import rate_with_interval
+    from wolfvla.intervals import rate_with_interval
 
     settings = result["settings"]
     lines = [f"Label quality of `{settings['dataset']}`: the expert alone from {settings['samples_per_family']} "

@@ -1,4 +1,7 @@
-"""Intervals for success rates: how far a rate measured on n episodes can be trusted."""
+"""Intervals for success rates: how far a rate measured on n episodes can be trusted.
+
+Plain arithmetic on counts, outside the examiner, so that the examiner, the studies and
+the reports (which must not import the examiner) state their rates the same way."""
 
 from __future__ import annotations
 

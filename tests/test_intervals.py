@@ -1,0 +1,17 @@
+"""Wilson intervals: inside [0, 1], honest at 0/n and n/n, the textbook values."""
+
+import pytest
+
+from wolfvla.intervals import rate_with_interval, wilson_interval
+
+
+def test_wilson_interval_values_and_edges():
+    low, high = wilson_interval(17, 20)
+    assert (round(100 * low), round(100 * high)) == (64, 95)
+    assert wilson_interval(0, 20)[0] == 0.0 and 0.15 < wilson_interval(0, 20)[1] < 0.17
+    assert wilson_interval(20, 20)[1] == 1.0 and 0.83 < wilson_interval(20, 20)[0] < 0.85
+    assert rate_with_interval(17, 20) == "85% [64, 95] (17/20)"
+    with pytest.raises(ValueError):
+        wilson_interval(3, 2)
+    with pytest.raises(ValueError):
+        wilson_interval(0, 0)
