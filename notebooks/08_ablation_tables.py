@@ -19,6 +19,7 @@
 #     wolfvla ablate --preset small --dataset data/small/dataset      # Table III: one switch per variant
 #     wolfvla robustness --preset small                               # the same episodes, pushed
 #     wolfvla paper --preset small --out paper/small                  # every table and figure from disk
+#     wolfvla paper --results benchmarks/results/small --out DIR      # the same from the committed records
 #
 # `wolfvla ablate` trains each variant of WOLF-VLA within the same wall-clock budget
 # (its steps come from a timed calibration of that variant's own training) and examines
@@ -44,12 +45,14 @@ from IPython.display import Image, Markdown, display
 
 from wolfvla.config import get_preset, smoke_mode, smoke_run
 from wolfvla.reports.notebook import setup_notebook
-from wolfvla.results_layout import RunsLayout
+from wolfvla.results_layout import RunsLayout, project_root
 
 SMOKE = smoke_mode()
 setup_notebook()
 PRESET = "tiny" if SMOKE else "small"
-layout = RunsLayout.for_preset(PRESET)
+# the study's records as the repository keeps them (benchmarks/vla_small.py --records), else data/runs
+RECORDS = project_root() / "benchmarks" / "results" / PRESET
+layout = RunsLayout(RECORDS) if not SMOKE and (RECORDS / "eval").is_dir() else RunsLayout.for_preset(PRESET)
 print(layout.root, "exists" if layout.root.is_dir() else "missing")
 
 # %% [markdown]
@@ -106,7 +109,8 @@ if SMOKE:
 # %%
 from wolfvla.reports.paper import regenerate
 
-out = layout.root / "paper"
+# the committed records stay as they are: their paper is written beside the data
+out = project_root() / "data" / "paper" / PRESET if layout.root == RECORDS else layout.root / "paper"
 report = regenerate(layout, out, PRESET)
 print(len(report.written), "files written;", len(report.missing), "results missing:")
 for what, command in report.missing:
@@ -118,6 +122,16 @@ for what, command in report.missing:
 
 # %%
 display(Markdown((out / "table3.md").read_text()))
+
+# %% [markdown]
+# ## Every task with its interval
+# Tables II and III average; these give each task's success with its 95% Wilson interval and
+# the counts behind it, and the averages over the paper's four tasks and over all seven.
+
+# %%
+for name in ("table2_intervals", "table3_intervals"):
+    if (out / f"{name}.md").exists():
+        display(Markdown((out / f"{name}.md").read_text()))
 
 # %% [markdown]
 # ## What each variant cost
