@@ -121,7 +121,10 @@ for what, command in report.missing:
 # Ours first (measured closed loop on unseen tasks), then the paper's published blocks.
 
 # %%
-display(Markdown((out / "table3.md").read_text()))
+if (out / "table3.md").exists():
+    display(Markdown((out / "table3.md").read_text()))
+else:
+    print("no ablation results yet:", (out / "missing.md").read_text())
 
 # %% [markdown]
 # ## Every task with its interval
