@@ -5,10 +5,13 @@
 Reads a preset's results folder (``wolfvla.results_layout``) and writes each table as
 markdown and LaTeX, our numbers beside the paper's published ones (marked), and the
 figures: Table I (WOLF-VLA per task, horizon and setting), Table II (every evaluated
-policy's "All" row), Table III (the ablations), the dataset statistics, the robustness
-and safety tables, Fig. 1 snapshots, the ROM comparison, success bars, loss curves and
+policy's "All" row), Table III (the ablations), each task's success with its 95% Wilson
+interval and counts beside II and III (``*_intervals``), the dataset statistics, the
+robustness and safety tables, Fig. 1 snapshots, the ROM comparison, success bars, loss curves and
 the data-scaling curve. What is missing is named, with the command that makes it, in
-``missing.md`` and in the returned report, never skipped in silence.
+``missing.md`` and in the returned report, never skipped in silence. Records alone
+suffice (a policy's training seeds pooled, ``read_episodes``); only Fig. 1 needs the
+dataset's videos.
 """
 
 from __future__ import annotations
