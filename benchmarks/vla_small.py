@@ -30,8 +30,6 @@ from vla_probe import commit, publish_records, report, run_logged, trained, wolf
 
 PROTOCOL = ("--preset", "small")
 FAMILIES = ("walk_forward", "side_walk", "turn", "walk_around", "stairs_up", "stairs_up_down", "squat")
-PAPER_FAMILIES = ("walk_forward", "walk_around", "stairs_up", "stairs_up_down")
-STAIRS = ("stairs_up", "stairs_up_down")
 
 
 def reference(out: Path, dataset: Path, policy: str, workers: int = 1) -> Path:
@@ -68,12 +66,9 @@ def episodes(folder: Path) -> list[dict]:
 
 def family_rates(records: list[dict]) -> dict[str, tuple[int, int]]:
     """family -> (successes, episodes); the stairs count soft success, as the paper's Table I."""
-    rates = {}
-    for family in FAMILIES:
-        chosen = [r for r in records if r["family"] == family]
-        key = "soft_success" if family in STAIRS else "success"
-        rates[family] = (sum(bool(r[key]) for r in chosen), len(chosen))
-    return rates
+    from wolfvla.reports.tables import task_counts
+
+    return {family: task_counts(records, family) for family in FAMILIES}
 
 
 def average(rates: dict[str, tuple[int, int]], families: tuple[str, ...]) -> str:
@@ -83,6 +78,7 @@ def average(rates: dict[str, tuple[int, int]], families: tuple[str, ...]) -> str
 
 def table_rows(label: str, records: list[dict]) -> str:
     from wolfvla.intervals import rate_with_interval
+    from wolfvla.reports.tables import PAPER_FAMILIES
 
     rates = family_rates(records)
     cells = [rate_with_interval(k, n) if n else "-" for k, n in rates.values()]

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from wolfvla.dataset.stats import ABBREVIATIONS
+from wolfvla.reports.published import TABLE_I_GROOT
 
 HORIZONS = ("S", "M", "L")
 SETTINGS = (False, True)
@@ -248,7 +249,7 @@ def safety_table(records: dict[str, list[dict]], reference: str = "expert") -> t
     return _markdown_and_latex(header, rows, "lrr" + "rr" * len(SAFETY_LIMITS) + "rr")
 
 
-PAPER_FAMILIES = ("walk_forward", "walk_around", "stairs_up", "stairs_up_down")  # the paper's Table I tasks
+PAPER_FAMILIES = tuple(TABLE_I_GROOT)  # the paper's Table I tasks
 INTERVALS_INTRO = ("Success per task (stairs: soft success, as Table I) with its 95% Wilson interval and the counts "
                    "behind it. Averages are unweighted means of the task rates: over the paper's four tasks (WF, WA, "
                    "W.CS.U, W.CS.U/D; like for like with its Table I) and over all seven; '-' where a policy was not "
@@ -256,7 +257,7 @@ INTERVALS_INTRO = ("Success per task (stairs: soft success, as Table I) with its
                    "interval of the pooled counts (the same rate when every task has the same number of episodes).")
 
 
-def _counts(records: list[dict], family: str) -> tuple[int, int]:
+def task_counts(records: list[dict], family: str) -> tuple[int, int]:
     """(successes, episodes) of one task; the stairs count soft success (an episode without
     a soft-success record counts as a failure)."""
     chosen = [r for r in records if r["family"] == family]
@@ -285,7 +286,7 @@ def success_intervals_table(records: dict[str, list[dict]]) -> tuple[str, str]:
     header = ["Policy", "Episodes"] + [ABBREVIATIONS[f] for f in families] + ["Avg. paper's 4", "Avg. all 7", "Fell"]
     rows = []
     for label, part in records.items():
-        counts = {f: _counts(part, f) for f in families}
+        counts = {f: task_counts(part, f) for f in families}
         cells = [rate_with_interval(k, n) if n else "-" for k, n in counts.values()]
         rows.append([label, str(len(part)), *cells, _average_cell(counts, PAPER_FAMILIES),
                      _average_cell(counts, tuple(ABBREVIATIONS)), str(sum(bool(r["fell"]) for r in part))])
