@@ -197,6 +197,26 @@ def test_paper_from_records_alone_pools_seeds_and_gives_intervals(studied, tmp_p
     assert "w/o vision" in (out / "table3_intervals.md").read_text()
     missing = json.loads((out / "paper.json").read_text())["missing"]
     assert any("Fig. 1" in m["what"] for m in missing)
+    # the commands that fill the gaps work in the checkout's data/runs, never in the records
+    assert missing and not any(str(records) in m["command"] for m in missing)
+    assert any("data/runs/tiny/dataset" in m["command"] for m in missing)
+
+
+def test_paper_from_records_writes_nothing_into_them(studied, tmp_path, monkeypatch):
+    """Without ``--out``, ``--results`` writes to the checkout's ``data/paper/PRESET``."""
+    from wolfvla.cli import main
+
+    layout, _ = studied
+    records = tmp_path / "records"
+    _records_only(layout, records)
+    before = sorted(p.relative_to(records) for p in records.rglob("*"))
+    checkout = tmp_path / "checkout"
+    checkout.mkdir()
+    (checkout / "pyproject.toml").write_text('[project]\nname = "wolfvla"\n')
+    monkeypatch.chdir(checkout)
+    assert main(["paper", "--preset", "tiny", "--results", str(records)]) == 0
+    assert sorted(p.relative_to(records) for p in records.rglob("*")) == before
+    assert (checkout / "data" / "paper" / "tiny" / "table2.md").exists()
 
 
 def test_pooling_refuses_seeds_examined_differently(studied, tmp_path):

@@ -180,20 +180,26 @@ def add_paper(sub) -> None:
     where.add_argument("--results", metavar="DIR",
                        help="one preset's results folder itself, in the same layout (e.g. the records committed "
                             "under benchmarks/results/small): records alone suffice")
-    paper.add_argument("--out", metavar="DIR", help="default: RUNS/PRESET/paper (with --results: DIR/paper)")
+    paper.add_argument("--out", metavar="DIR",
+                       help="default: RUNS/PRESET/paper (with --results: data/paper/PRESET of the checkout, so "
+                            "nothing is written into the records)")
     paper.set_defaults(func=cmd_paper)
 
 
 def cmd_paper(args) -> int:
     from wolfvla.reports.paper import regenerate
-    from wolfvla.results_layout import RunsLayout
+    from wolfvla.results_layout import RunsLayout, project_root
 
     layout = RunsLayout(Path(args.results)) if args.results else RunsLayout.for_preset(args.preset, args.runs)
     if not layout.root.is_dir():
         raise UsageError(f"no results for preset {args.preset} under {layout.root}; run "
                          f"`wolfvla run --preset {args.preset}` first")
-    out = require_out_folder(args.out if args.out else layout.root / "paper")
-    report = regenerate(layout, out, args.preset)
+    # records (--results) are read, never written to: the paper and the commands that fill its
+    # gaps go to the checkout's working folders (data/paper, data/runs/PRESET)
+    default_out = project_root() / "data" / "paper" / args.preset if args.results else layout.root / "paper"
+    out = require_out_folder(args.out if args.out else default_out)
+    work = RunsLayout.for_preset(args.preset) if args.results else layout
+    report = regenerate(layout, out, args.preset, work=work)
     for what, command in report.missing:
         print(f"missing: {what}\n    make it with: {command}", file=sys.stderr)
     print(json.dumps({"out": str(out), **report.to_dict()}))

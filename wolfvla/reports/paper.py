@@ -179,10 +179,16 @@ def _write_table(out: Path, name: str, tables: tuple[str, str], report: PaperRep
     report.written += [f"{name}.md", f"{name}.tex"]
 
 
-def regenerate(layout: RunsLayout, out: Path | str, preset: str) -> PaperReport:
-    """Every table and figure whose results are on disk; the rest named as missing."""
+def regenerate(layout: RunsLayout, out: Path | str, preset: str, work: RunsLayout | None = None) -> PaperReport:
+    """Every table and figure whose results are on disk; the rest named as missing.
+
+    work: the layout the missing results' commands read their dataset from and write to
+    (default ``layout``). Records read from a committed folder (``--results``) name the
+    working folder there, ``data/runs/<preset>``: the records hold no dataset to train on,
+    and a command must not write checkpoints into the repository."""
     from wolfvla.reports import published
 
+    work = work or layout
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     report = PaperReport()
@@ -209,9 +215,9 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str) -> PaperReport:
         if baseline not in tables:
             report.missing.append((f"Table II: the {baseline} baseline (eval/{baseline})",
                                    f"wolfvla train --policy {baseline} --preset {preset} --dataset "
-                                   f"{layout.dataset} --out {layout.root}/baselines/{baseline} && wolfvla evaluate "
-                                   f"--policy {layout.root}/baselines/{baseline} --preset {preset} --dataset "
-                                   f"{layout.dataset} --out {layout.eval(baseline)}"))
+                                   f"{work.dataset} --out {work.root}/baselines/{baseline} && wolfvla evaluate "
+                                   f"--policy {work.root}/baselines/{baseline} --preset {preset} --dataset "
+                                   f"{work.dataset} --out {work.eval(baseline)}"))
 
     # the same policies per task with n and 95% intervals (Table II's cells are averages)
     if tables:
@@ -304,8 +310,8 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str) -> PaperReport:
         report.written.append("scaling.md")
     else:
         report.missing.append(("the data-scaling curve (scaling/scaling.csv)",
-                               f"python benchmarks/vla_scaling.py --dataset {layout.dataset} --preset {preset} "
-                               f"--out {layout.scaling}"))
+                               f"python benchmarks/vla_scaling.py --dataset {work.dataset} --preset {preset} "
+                               f"--out {work.scaling}"))
 
     lines = ["# Missing results", ""] + [f"- {what}: `{command}`" for what, command in report.missing]
     write_text_atomically(out / "missing.md", "\n".join(lines if report.missing else ["# Nothing missing"]) + "\n")

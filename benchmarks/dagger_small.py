@@ -1,0 +1,152 @@
+"""DAgger with the OC expert on the `small` dataset, round by round, on the `small`
+protocol (210 unseen episodes, closed loop in MuJoCo): does each round's learner do better
+per family than the one before, and better than more DART data of the same size?
+
+    .venv/bin/python benchmarks/dagger_small.py --policy data/small/study/eval/clone/clone.pt \\
+        --dataset data/small/dataset --out data/small/dagger-clone [--rounds 3] [--workers 2] \\
+        [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
+
+It runs ``wolfvla dagger`` (roll out, label, aggregate, retrain, validate) into
+``OUT/rounds``, then examines the learner it started from (round 0) and every round's
+checkpoint on the protocol's evaluation split into ``OUT/eval/round-<r>``. ``--dart`` names
+a DART-only dataset grown to about the last round's frames (``wolfvla generate --preset
+small --dart-per-plan N``: the same plans, N perturbed rollouts each); its clone, trained
+as the rounds' are, is examined into ``OUT/eval/dart``. Everything resumes: the rounds as
+``wolfvla dagger --resume`` does, each evaluation from its ``episodes.jsonl``.
+``--records`` copies ``dagger.md`` and every evaluation's records (no checkpoints, no
+datasets) into the repository.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from vla_probe import commit, publish_records, report, run_logged, wolfvla  # noqa: E402
+from vla_small import FAMILIES, average, episodes, family_rates  # noqa: E402
+
+PROTOCOL = ("--preset", "small")
+
+
+def policy_args(checkpoint: str) -> list[str]:
+    """``wolfvla evaluate``'s arguments for a clone.pt or a LeRobot checkpoint folder."""
+    return ["--policy", "clone", "--checkpoint", checkpoint] if checkpoint.endswith(".pt") else ["--policy", checkpoint]
+
+
+def examine(checkpoint: str, dataset: Path, folder: Path, workers: int, log: Path) -> Path:
+    """``checkpoint`` on the protocol's evaluation split (the training tasks read from
+    ``dataset``, for the distance to the nearest training plan)."""
+    if not (folder / "aggregate.csv").exists():
+        run_logged(wolfvla("evaluate", *policy_args(checkpoint), *PROTOCOL, "--dataset", str(dataset),
+                           "--workers", str(workers), "--out", str(folder)), log)
+    return folder
+
+
+def fit_clone(dataset: Path, folder: Path, workers: int, log: Path) -> Path:
+    """The clone trained on ``dataset`` (inside ``evaluate``, as the study's clone) and examined."""
+    if not (folder / "aggregate.csv").exists():
+        run_logged(wolfvla("evaluate", "--policy", "clone", *PROTOCOL, "--dataset", str(dataset),
+                           "--workers", str(workers), "--out", str(folder)), log)
+    return folder
+
+
+def frames(dataset: Path | str) -> tuple[int, int]:
+    """(episodes, frames) of a LeRobot dataset."""
+    info = json.loads((Path(dataset) / "meta" / "info.json").read_text())
+    return int(info["total_episodes"]), int(info["total_frames"])
+
+
+def row(label: str, dataset: Path | str, records: list[dict], validation: str) -> str:
+    from wolfvla.intervals import rate_with_interval
+    from wolfvla.reports.tables import PAPER_FAMILIES
+
+    n_episodes, n_frames = frames(dataset)
+    rates = family_rates(records)
+    cells = [rate_with_interval(k, n) if n else "-" for k, n in rates.values()]
+    fell = sum(bool(r["fell"]) for r in records)
+    return (f"| {label} | {n_episodes} | {n_frames} | {validation} | {len(records)} | " + " | ".join(cells) +
+            f" | {average(rates, FAMILIES)} | {average(rates, PAPER_FAMILIES)} | {fell} |")
+
+
+def write_table(out: Path, policy: str, dataset: Path, rounds: list[dict], dart: Path | None, command: str) -> Path:
+    lines = ["# DAgger with the OC expert on the `small` protocol", "",
+             "Each round: the learner drives on every training plan (the expert acts instead with probability "
+             "beta at each 30 ms step), the OC expert labels every visited state, the episodes join the dataset "
+             "and the learner is retrained on it from scratch. Every row is examined closed loop in MuJoCo on "
+             "the `small` protocol's evaluation split (210 episodes: S/M/L x with and without distractors x 5 "
+             "per family, unseen references, perturbed starts); success with its 95% Wilson interval (stairs: "
+             "soft success), averages unweighted over the seven families and over the paper's four. "
+             "'validation' is the round's own check on the validation split (unseen plans of the training "
+             "region), as `wolfvla dagger` prints it.", "",
+             "| learner | dataset episodes | frames | validation % | episodes | " + " | ".join(FAMILIES) +
+             " | avg 7 | avg paper 4 | fell |",
+             "|---|---:|---:|---:|---:|" + "---|" * len(FAMILIES) + "---:|---:|---:|"]
+    base = out / "eval" / "round-0"
+    if (base / "aggregate.csv").exists():
+        lines.append(row(f"round 0 ({Path(policy).name})", dataset, episodes(base), "-"))
+    for record in rounds:
+        folder = out / "eval" / f"round-{record['round']}"
+        if (folder / "aggregate.csv").exists():
+            validation = record.get("validation") or {}
+            lines.append(row(f"round {record['round']} (beta {record['beta']:.2f})", record["dataset"],
+                             episodes(folder), f"{validation.get('success', '-')}"))
+    if dart is not None and (out / "eval" / "dart" / "aggregate.csv").exists():
+        lines.append(row("DART only, same plans (more of the same)", dart, episodes(out / "eval" / "dart"), "-"))
+    collected = [f"round {r['round']}: {r['collected']['episodes']} episodes, {r['collected']['fell']} fell"
+                 for r in rounds]
+    lines += ["", "Collected per round: " + ("; ".join(collected) if collected else "-") + ".", "",
+              f"Made by `{command}` at commit {commit()} on {time.strftime('%Y-%m-%d')}."]
+    path = out / "dagger.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--policy", required=True, help="the learner: a clone.pt or a LeRobot checkpoint folder")
+    parser.add_argument("--dataset", required=True, type=Path)
+    parser.add_argument("--out", required=True, type=Path)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--beta", type=float, default=0.3)
+    parser.add_argument("--label-knot", choices=["time", "nearest"], default="time")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--dart", type=Path, metavar="DATASET", help="the DART-only dataset of equal frames")
+    parser.add_argument("--records", type=Path, metavar="DIR", help="copy dagger.md and the records here")
+    args = parser.parse_args()
+    if args.rounds < 1 or args.workers < 1:
+        parser.error("--rounds and --workers must be at least 1")
+    for name, dataset in (("--dataset", args.dataset), ("--dart", args.dart)):
+        if dataset is not None and not (dataset / "meta" / "info.json").exists():
+            parser.error(f"{name} {dataset} is not a LeRobot dataset (no meta/info.json)")
+    if not Path(args.policy).exists():
+        parser.error(f"--policy {args.policy} not found")
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    started = time.time()
+    logs = args.out / "logs"
+    examine(args.policy, args.dataset, args.out / "eval" / "round-0", args.workers, logs / "round-0.log")
+    rounds_dir = args.out / "rounds"
+    if not (rounds_dir / "rounds.json").exists() or len(json.loads((rounds_dir / "rounds.json").read_text())
+                                                        ["rounds"]) < args.rounds:
+        resume = ["--resume"] if rounds_dir.exists() else []
+        run_logged(wolfvla("dagger", "--policy", args.policy, "--dataset", str(args.dataset), "--out", str(rounds_dir),
+                           "--rounds", str(args.rounds), "--beta", str(args.beta), "--label-knot", args.label_knot,
+                           *PROTOCOL, "--workers", str(args.workers), *resume), logs / "dagger.log")
+    rounds = json.loads((rounds_dir / "rounds.json").read_text())["rounds"]
+    for record in rounds:
+        examine(record["checkpoint"], args.dataset, args.out / "eval" / f"round-{record['round']}", args.workers,
+                logs / f"round-{record['round']}.log")
+    if args.dart is not None:
+        fit_clone(args.dart, args.out / "eval" / "dart", args.workers, logs / "dart.log")
+    table = write_table(args.out, args.policy, args.dataset, rounds, args.dart,
+                        "benchmarks/dagger_small.py " + " ".join(sys.argv[1:]))
+    runs = sorted(p.parent for p in args.out.glob("eval/*/aggregate.csv"))
+    report(table, lambda: publish_records(table, runs, args.out, args.records) if args.records else None, started)
+
+
+if __name__ == "__main__":
+    main()
