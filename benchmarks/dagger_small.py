@@ -3,7 +3,8 @@ protocol (210 unseen episodes, closed loop in MuJoCo): does each round's learner
 per family than the one before, and better than more DART data of the same size?
 
     .venv/bin/python benchmarks/dagger_small.py --policy data/small/study/eval/clone/clone.pt \\
-        --dataset data/small/dataset --out data/small/dagger-clone [--rounds 3] [--workers 2] \\
+        --dataset data/small/dataset --out data/small/dagger-clone [--rounds 3] [--beta 0.3] \\
+        [--beta-decay 0.5] [--workers 2] \\
         [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
 
 It runs ``wolfvla dagger`` (roll out, label, aggregate, retrain, validate) into
@@ -113,6 +114,7 @@ def main() -> None:
     parser.add_argument("--out", required=True, type=Path)
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--beta", type=float, default=0.3)
+    parser.add_argument("--beta-decay", type=float, default=0.5, help="beta's factor from round to round")
     parser.add_argument("--label-knot", choices=["time", "nearest"], default="time")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--dart", type=Path, metavar="DATASET", help="the DART-only dataset of equal frames")
@@ -134,7 +136,8 @@ def main() -> None:
                                                         ["rounds"]) < args.rounds:
         resume = ["--resume"] if rounds_dir.exists() else []
         run_logged(wolfvla("dagger", "--policy", args.policy, "--dataset", str(args.dataset), "--out", str(rounds_dir),
-                           "--rounds", str(args.rounds), "--beta", str(args.beta), "--label-knot", args.label_knot,
+                           "--rounds", str(args.rounds), "--beta", str(args.beta),
+                           "--beta-decay", str(args.beta_decay), "--label-knot", args.label_knot,
                            *PROTOCOL, "--workers", str(args.workers), *resume), logs / "dagger.log")
     rounds = json.loads((rounds_dir / "rounds.json").read_text())["rounds"]
     for record in rounds:
