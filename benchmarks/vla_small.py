@@ -158,9 +158,9 @@ def main() -> None:
 
     build_feature_cache(args.dataset, 3, args.out / "cache", workers=2)  # once, before the runs share it
     reference(args.out, args.dataset, "expert", workers=2)  # solves and caches every reference once
-    with ThreadPoolExecutor(args.jobs) as pool:
-        futures = [pool.submit(reference, args.out, args.dataset, "clone")]
-        futures += [pool.submit(vla, args.out, args.dataset, state, seed, args.steps)
+    with ThreadPoolExecutor(args.jobs) as runs:
+        futures = [runs.submit(reference, args.out, args.dataset, "clone")]
+        futures += [runs.submit(vla, args.out, args.dataset, state, seed, args.steps)
                     for state in args.states for seed in args.seeds]
         for future in futures:
             print(f"done: {future.result()}", file=sys.stderr)
