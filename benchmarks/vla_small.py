@@ -87,6 +87,29 @@ def table_rows(label: str, records: list[dict]) -> str:
             f" | {average(rates, FAMILIES)} | {average(rates, PAPER_FAMILIES)} | {fell} |")
 
 
+def outcomes(records: list[dict], family: str) -> dict[str, bool]:
+    """episode key -> success (the stairs: soft success) of one family."""
+    from wolfvla.reports.tables import STAIRS
+
+    key = "soft_success" if family in STAIRS else "success"
+    return {r["key"]: bool(r.get(key)) for r in records if r["family"] == family}
+
+
+def paired_rows(label: str, records: list[dict], control: list[dict]) -> str:
+    """Per family, against the control on the same episodes: the episodes only this run
+    won / only the control won, and the exact McNemar p-value."""
+    from wolfvla.intervals import mcnemar_exact, paired_counts
+
+    cells = []
+    for family in FAMILIES:
+        _, mine, theirs = paired_counts(outcomes(records, family), outcomes(control, family))
+        cells.append(f"+{mine} / -{theirs} (p={mcnemar_exact(mine, theirs):.2f})")
+    every = {(f, k): v for f in FAMILIES for k, v in outcomes(records, f).items()}
+    every_control = {(f, k): v for f in FAMILIES for k, v in outcomes(control, f).items()}
+    _, mine, theirs = paired_counts(every, every_control)
+    return f"| {label} | " + " | ".join(cells) + f" | +{mine} / -{theirs} (p={mcnemar_exact(mine, theirs):.2f}) |"
+
+
 def write_table(out: Path, command: str) -> Path:
     from wolfvla.reports.published import TABLE_I_GROOT, TABLE_I_GROOT_AVERAGE
 
@@ -110,6 +133,17 @@ def write_table(out: Path, command: str) -> Path:
     lines.append("| GR00T-N1 (published, Table I; paper protocol, 20 per cell) | 480 | " +
                  " | ".join(f"{paper[f]:.1f}" if f in paper else "-" for f in FAMILIES) +
                  f" | - | {TABLE_I_GROOT_AVERAGE:.1f} | - |")
+    if (out / "eval" / "clone" / "aggregate.csv").exists():
+        control = episodes(out / "eval" / "clone")
+        paired = [paired_rows(f"{run} {folder.name}", episodes(folder), control)
+                  for run in ("wolfvla", "wolfvla-proprio")
+                  for folder in sorted(p.parent for p in (out / "eval" / run).glob("seed*/aggregate.csv"))]
+        if paired:
+            lines += ["", "Paired against the clone on the same episodes: +episodes only the run succeeded in / "
+                          "-episodes only the clone did, and the exact McNemar p-value (two-sided; below 0.05 "
+                          "the difference is more than the episodes' luck).", "",
+                      "| run | " + " | ".join(FAMILIES) + " | all seven |", "|---|" + "---|" * (len(FAMILIES) + 1)]
+            lines += paired
     lines += ["", f"Made by `{command}` at commit {commit()} on {time.strftime('%Y-%m-%d')}; each run's training "
                   "settings are in its `wolfvla_train.json`."]
     path = out / "vla_small.md"

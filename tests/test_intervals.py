@@ -15,3 +15,17 @@ def test_wilson_interval_values_and_edges():
         wilson_interval(3, 2)
     with pytest.raises(ValueError):
         wilson_interval(0, 0)
+
+
+def test_exact_mcnemar_values_and_pairing():
+    from wolfvla.intervals import mcnemar_exact, paired_counts
+
+    assert mcnemar_exact(0, 0) == 1.0
+    assert mcnemar_exact(5, 5) == 1.0
+    assert mcnemar_exact(0, 6) == pytest.approx(2 / 64)  # all six discordant pairs one way
+    assert mcnemar_exact(1, 9) == pytest.approx(2 * 11 / 1024)
+    assert mcnemar_exact(9, 1) == mcnemar_exact(1, 9)
+    assert paired_counts({"a": True, "b": False, "c": True, "x": True},
+                         {"a": True, "b": True, "c": False, "y": False}) == (3, 1, 1)
+    with pytest.raises(ValueError):
+        mcnemar_exact(-1, 2)

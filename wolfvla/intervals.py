@@ -26,3 +26,28 @@ def rate_with_interval(successes: int, n: int) -> str:
     """'85% [64, 95] (17/20)': the rate, its 95% Wilson interval and the counts."""
     low, high = wilson_interval(successes, n)
     return f"{100 * successes / n:.0f}% [{100 * low:.0f}, {100 * high:.0f}] ({successes}/{n})"
+
+
+def mcnemar_exact(only_first: int, only_second: int) -> float:
+    """Two-sided exact McNemar p-value for two policies run on the *same* episodes: of the
+    discordant episodes (``only_first`` succeeded only for the first, ``only_second`` only
+    for the second), is the split further from even than chance would make it? Pairing
+    removes the episodes' own difficulty, so it separates policies whose marginal
+    intervals overlap. 1.0 when no episode is discordant."""
+    if only_first < 0 or only_second < 0:
+        raise ValueError("discordant counts must be >= 0")
+    n = only_first + only_second
+    if n == 0:
+        return 1.0
+    k = min(only_first, only_second)
+    tail = sum(math.comb(n, i) for i in range(k + 1)) / 2 ** n
+    return min(1.0, 2 * tail)
+
+
+def paired_counts(first: dict, second: dict) -> tuple[int, int, int]:
+    """(pairs, only_first, only_second) over the keys both map to an outcome (True for a
+    success): the discordant counts ``mcnemar_exact`` takes."""
+    shared = sorted(set(first) & set(second))
+    only_first = sum(bool(first[k]) and not bool(second[k]) for k in shared)
+    only_second = sum(bool(second[k]) and not bool(first[k]) for k in shared)
+    return len(shared), only_first, only_second
