@@ -390,3 +390,48 @@ def test_augmented_views_are_cached_once_and_trained_on(two_scenes, tmp_path):
     build_augmented_features(dataset, cache.path, 1, 3, workers=1, progress=False)
     assert (folder / "features.npy").stat().st_mtime_ns == stamp
     assert json.loads((tmp_path / "run" / "wolfvla_train.json").read_text())["overrides"]["vision_augmentation"] == 1
+
+
+def test_a_dataset_sharing_episodes_encodes_only_its_new_ones(two_scenes, tmp_path):
+    """A DAgger round's dataset holds the old episodes: their cached rows are copied (the
+    same features), and only an episode whose rollout differs is encoded again; a cache
+    written before the digests donates through the dataset its manifest names."""
+    import json
+
+    import pandas as pd
+
+    from wolfvla.dataset import schema
+    from wolfvla.policy.vla.cache import INDEX_FILE, MANIFEST, build_feature_cache, episode_digests
+
+    cache_dir = tmp_path / "cache"
+    first = build_feature_cache(two_scenes, 3, cache_dir, workers=1, progress=False)
+    assert json.loads((first.path / MANIFEST).read_text())["episodes_encoded"] == 2
+
+    grown = tmp_path / "grown"  # another dataset (another vision key) with the same two episodes
+    shutil.copytree(two_scenes, grown)
+    info = json.loads((grown / "meta" / "info.json").read_text())
+    (grown / "meta" / "info.json").write_text(json.dumps({**info, "note": "a copy"}, indent=4))
+    assert episode_digests(grown) == episode_digests(two_scenes)
+    second = build_feature_cache(grown, 3, cache_dir, workers=1, progress=False)
+    manifest = json.loads((second.path / MANIFEST).read_text())
+    assert second.path != first.path and (manifest["episodes_reused"], manifest["episodes_encoded"]) == (2, 0)
+    assert np.array_equal(second.vision[:], first.vision[:])
+
+    changed = tmp_path / "changed"  # one episode's rollout differs: it alone is encoded
+    shutil.copytree(grown, changed)
+    (changed / "meta" / "info.json").write_text(json.dumps({**info, "note": "changed"}, indent=4))
+    data = next((changed / "data").rglob("*.parquet"))
+    table = pd.read_parquet(data)
+    rows = table["episode_index"] == 1
+    table.loc[rows, schema.ACTION_KEY] = table.loc[rows, schema.ACTION_KEY].map(lambda a: np.asarray(a) + 1e-3)
+    table.to_parquet(data)
+    assert episode_digests(changed)[0] == episode_digests(grown)[0] != episode_digests(changed)[1]
+    for folder in (first.path, second.path):  # caches from before the digests: only the manifest's dataset
+        index = dict(np.load(folder / INDEX_FILE))
+        index.pop("digests")
+        np.savez(folder / INDEX_FILE, **index)
+    shutil.rmtree(grown)  # its cache can no longer say what it holds; the first one's dataset still can
+    third = build_feature_cache(changed, 3, cache_dir, workers=1, progress=False)
+    manifest = json.loads((third.path / MANIFEST).read_text())
+    assert (manifest["episodes_reused"], manifest["episodes_encoded"]) == (1, 1)
+    assert np.allclose(third.vision[:].astype(np.float32), first.vision[:].astype(np.float32), atol=1e-2)

@@ -9,6 +9,12 @@ videos and episode layout, E_vis and m; the language part on the instructions an
 Change any of them and that part is built anew. It is written
 into a ``.partial`` folder and renamed when complete, so a killed build leaves no cache
 that looks finished.
+
+A new dataset that shares episodes with one already cached (a DAgger round's: the old
+episodes plus the new; a DART dataset grown from a smaller one) encodes only its new
+episodes: each episode is known by a digest of what its frames are a function of (its
+recorded states and actions and the video format, ``episode_digests``), and the rows of
+an episode another cache of the same encoder and period already holds are copied from it.
 """
 
 from __future__ import annotations
@@ -40,6 +46,52 @@ def frames_fingerprint(root: Path | str) -> str:
         if path.is_file():
             h.update(f"{path.relative_to(root)}:{path.stat().st_size}".encode())
     return h.hexdigest()[:16]
+
+
+def episode_digests(root: Path | str) -> dict[int, str]:
+    """episode_index -> digest of the episode's recorded states and actions, in frame order,
+    and the dataset's video format. Rendering is a function of the rollout, and merging
+    datasets copies videos without re-encoding, so an episode keeps its digest, and its
+    cached features, in every dataset that holds it."""
+    import pandas as pd
+
+    from wolfvla.dataset import schema
+
+    root = Path(root)
+    info = json.loads((root / "meta" / "info.json").read_text())
+    video = json.dumps(info["features"][schema.IMAGE_KEY], sort_keys=True).encode()
+    columns = ["episode_index", "frame_index", schema.STATE_KEY, schema.ACTION_KEY]
+    table = pd.concat([pd.read_parquet(f, columns=columns) for f in sorted((root / "data").rglob("*.parquet"))],
+                      ignore_index=True).sort_values(["episode_index", "frame_index"])
+    digests = {}
+    for episode, part in table.groupby("episode_index", sort=True):
+        h = hashlib.sha256(video)
+        for key in (schema.STATE_KEY, schema.ACTION_KEY):
+            h.update(np.stack(part[key].to_numpy()).astype(np.float32).tobytes())
+        digests[int(episode)] = h.hexdigest()[:24]
+    return digests
+
+
+def _donors(final: Path) -> list[tuple[Path, dict[str, int]]]:
+    """Finished vision caches beside ``final`` of the same encoder and period, as
+    (folder, episode digest -> its first row there). A cache that predates the digests
+    donates when the dataset it was built from is still where its manifest says, unchanged."""
+    suffix = final.name.partition("-vision-")[2]
+    donors = []
+    for folder in sorted(final.parent.glob(f"*-vision-{suffix}")):
+        if folder == final or not (folder / MANIFEST).exists():
+            continue
+        index = np.load(folder / INDEX_FILE)
+        if "digests" in index:
+            digests = dict(zip(index["episodes"].tolist(), index["digests"].tolist()))
+        else:
+            source = Path(json.loads((folder / MANIFEST).read_text())["dataset"])
+            if not (source / "meta" / "info.json").exists() or frames_fingerprint(source) != folder.name.split("-")[0]:
+                continue
+            digests = episode_digests(source)
+        starts = dict(zip(index["episodes"].tolist(), index["starts"].tolist()))
+        donors.append((folder, {d: starts[e] for e, d in digests.items() if e in starts}))
+    return donors
 
 
 def dataset_instructions(root: Path | str) -> list[str]:
@@ -166,20 +218,42 @@ def _build_vision(dataset: Path, final: Path, refresh_every: int, workers: int, 
     shutil.rmtree(partial, ignore_errors=True)
     partial.mkdir(parents=True)
     videos = episode_videos(dataset).sort_values("episode_index")
+    digests = episode_digests(dataset)
     rows = [-(-n // refresh_every) for n in videos["length"]]
     starts = np.concatenate([[0], np.cumsum(rows)[:-1]]).astype(np.int64)
     with torch.no_grad():
         cell = load_efficientnet_lite0(frozen=True).forward_features(torch.zeros(1, 3, 224, 224)).shape[1:]
-    np.lib.format.open_memmap(partial / VISION_FILE, mode="w+", dtype=np.float16, shape=(int(sum(rows)), *cell))
+    out = np.lib.format.open_memmap(partial / VISION_FILE, mode="w+", dtype=np.float16,
+                                    shape=(int(sum(rows)), *cell))
+    donated = _copy_from_donors(out, final, [(digests[int(e)], int(s), n) for e, s, n in
+                                              zip(videos["episode_index"], starts, rows)])
+    out.flush()
+    del out
     episodes = [(r.video, float(r.from_timestamp), int(r.length), int(r.fps), int(s))
-                for r, s in zip(videos.itertuples(), starts)]
+                for r, s in zip(videos.itertuples(), starts) if int(s) not in donated]
     jobs = [(str(partial / VISION_FILE), episodes[i:i + 4], refresh_every, batch) for i in range(0, len(episodes), 4)]
     run_encoding_jobs(_encode_episodes, jobs, len(episodes), "encoding frames (E_vis)", workers, progress)
-    np.savez(partial / INDEX_FILE, episodes=videos["episode_index"].to_numpy(), starts=starts)
+    np.savez(partial / INDEX_FILE, episodes=videos["episode_index"].to_numpy(), starts=starts,
+             digests=np.array([digests[int(e)] for e in videos["episode_index"]]))
     (partial / MANIFEST).write_text(json.dumps({"dataset": str(dataset), "key": final.name,
-                                                "refresh_every": refresh_every, "rows": int(sum(rows))}, indent=1))
+                                                "refresh_every": refresh_every, "rows": int(sum(rows)),
+                                                "episodes_reused": len(donated),
+                                                "episodes_encoded": len(episodes)}, indent=1))
     shutil.rmtree(final, ignore_errors=True)
     partial.rename(final)
+
+
+def _copy_from_donors(out: np.ndarray, final: Path, wanted: list[tuple[str, int, int]]) -> set[int]:
+    """Copy into ``out`` the rows of every (digest, first row, rows) another cache holds;
+    returns the first rows filled."""
+    filled = set()
+    for folder, starts in _donors(final):
+        vision = np.load(folder / VISION_FILE, mmap_mode="r")
+        for digest, start, n in wanted:
+            if start not in filled and digest in starts:
+                out[start:start + n] = vision[starts[digest]:starts[digest] + n]
+                filled.add(start)
+    return filled
 
 
 def _build_language(texts: list[str], path: Path) -> None:
