@@ -269,3 +269,21 @@ def test_save_and_load_give_identical_actions(squat_dataset, trained, tmp_path):
         assert loaded.stats.keys() == policy.stats.keys()
         for key in policy.stats:
             np.testing.assert_array_equal(loaded.stats[key], policy.stats[key])
+
+
+def test_train_command_gives_the_clone_its_seed_and_steps_and_refuses_the_vla_flags(squat_dataset, tmp_path):
+    """``wolfvla train --policy clone --seed S --steps N`` trains that clone (two seeds are
+    two clones); a flag only WOLF-VLA reads is refused, nothing written."""
+    from wolfvla.cli import main
+    from wolfvla.policy.clone.modeling_clone import ClonePolicy
+
+    for seed in (0, 1):
+        assert main(["train", "--policy", "clone", "--dataset", str(squat_dataset), "--seed", str(seed),
+                     "--steps", "3", "--batch-size", "64", "--out", str(tmp_path / f"seed{seed}")]) == 0
+    first, second = (ClonePolicy.load(tmp_path / f"seed{s}" / "clone.pt") for s in (0, 1))
+    assert (first.config.seed, first.config.steps, first.config.batch) == (0, 3, 64) and second.config.seed == 1
+    data = episodes(squat_dataset)
+    assert not np.array_equal(act_all(first, data), act_all(second, data))
+    assert main(["train", "--policy", "clone", "--dataset", str(squat_dataset), "--image", "off",
+                 "--out", str(tmp_path / "refused")]) == 2
+    assert not (tmp_path / "refused").exists()

@@ -77,8 +77,17 @@ def _train_clone(args, preset, dataset, out, overrides: dict) -> int:
 
     from wolfvla.policy.clone.modeling_clone import train_clone
 
+    unused = [flag for flag, given in (("--save-every", args.save_every), ("--plans-per-family", args.plans_per_family),
+                                       ("--image off", args.image == "off"), ("--state proprio", args.state == "proprio"),
+                                       ("--instruction", args.instruction != "tagged"), ("--cache", args.cache),
+                                       ("--resume", args.resume)) if given]
+    if unused:
+        raise UsageError(f"{', '.join(unused)}: not settings of the clone (it trains in about a minute, on its own "
+                         "features: the base-frame state and the goal parsed from the tags)")
+    chosen = {"seed": args.seed, **({"steps": args.steps} if args.steps else {}),
+              **({"batch": args.batch_size} if args.batch_size else {})}
     with reported_as_usage(TypeError, prefix="--set: "):
-        config = replace(preset.clone, nominal_only=args.nominal_only, **overrides)
+        config = replace(preset.clone, nominal_only=args.nominal_only, **{**chosen, **overrides})
     policy = train_clone(dataset, config, out=out / "clone.pt", progress=True)
     print(json.dumps({"checkpoint": str(out / "clone.pt"), **policy.meta}))
     return 0
