@@ -5,7 +5,7 @@ per family than the one before, and better than more DART data of the same size?
     .venv/bin/python benchmarks/dagger_small.py --policy data/small/study/eval/clone/clone.pt \\
         --dataset data/small/dataset --out data/small/dagger-clone [--rounds 3] [--beta 0.3] \\
         [--beta-decay 0.5] [--workers 2] \\
-        [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
+        [--train-seeds 1 2] [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
 
 It runs ``wolfvla dagger`` (roll out, label, aggregate, retrain, validate) into
 ``OUT/rounds``, then examines the learner it started from (round 0) and every round's
@@ -14,6 +14,8 @@ a DART-only dataset grown to about the last round's frames (``wolfvla generate -
 small --dart-per-plan N``: the same plans, N perturbed rollouts each); its clone, trained
 as the rounds' are, is examined into ``OUT/eval/dart``. Everything resumes: the rounds as
 ``wolfvla dagger --resume`` does, each evaluation from its ``episodes.jsonl``.
+``--train-seeds`` trains clones of other seeds on the learner's dataset and on every
+round's, each examined into ``OUT/eval/round-<r>-seed<S>``, and pools them per round.
 ``--records`` copies ``dagger.md`` and every evaluation's records (no checkpoints, no
 datasets) into the repository.
 """
@@ -56,6 +58,17 @@ def fit_clone(dataset: Path, folder: Path, workers: int, log: Path) -> Path:
     return folder
 
 
+def other_seed(dataset: Path, seed: int, folder: Path, workers: int, log: Path) -> Path:
+    """A clone trained on ``dataset`` with another seed (as the rounds train, otherwise) and
+    examined: the clone's success swings with its seed, so one seed per round cannot say
+    whether the data helped."""
+    checkpoint = folder / "train" / "clone.pt"
+    if not checkpoint.exists():
+        run_logged(wolfvla("train", "--policy", "clone", *PROTOCOL, "--dataset", str(dataset), "--seed", str(seed),
+                           "--out", str(folder / "train")), log)
+    return examine(str(checkpoint), dataset, folder, workers, log)
+
+
 def frames(dataset: Path | str) -> tuple[int, int]:
     """(episodes, frames) of a LeRobot dataset."""
     info = json.loads((Path(dataset) / "meta" / "info.json").read_text())
@@ -74,6 +87,16 @@ def row(label: str, dataset: Path | str, records: list[dict], validation: str) -
             f" | {average(rates, FAMILIES)} | {average(rates, PAPER_FAMILIES)} | {fell} |")
 
 
+def seed_rows(out: Path, label: str, dataset: Path | str, folder: Path) -> list[str]:
+    """The round's other training seeds, and all its seeds pooled."""
+    seeds = sorted(p.parent for p in out.glob(f"eval/{folder.name}-seed*/aggregate.csv"))
+    if not seeds:
+        return []
+    lines = [row(f"{label}, seed {p.name.rpartition('seed')[2]}", dataset, episodes(p), "-") for p in seeds]
+    pooled = episodes(folder) + [r for p in seeds for r in episodes(p)]
+    return lines + [row(f"**{label}, {len(seeds) + 1} seeds pooled**", dataset, pooled, "-")]
+
+
 def write_table(out: Path, policy: str, dataset: Path, rounds: list[dict], dart: Path | None, command: str) -> Path:
     lines = ["# DAgger with the OC expert on the `small` protocol", "",
              "Each round: the learner drives on every training plan (the expert acts instead with probability "
@@ -90,12 +113,14 @@ def write_table(out: Path, policy: str, dataset: Path, rounds: list[dict], dart:
     base = out / "eval" / "round-0"
     if (base / "aggregate.csv").exists():
         lines.append(row(f"round 0 ({Path(policy).name})", dataset, episodes(base), "-"))
+        lines += seed_rows(out, "round 0", dataset, base)
     for record in rounds:
         folder = out / "eval" / f"round-{record['round']}"
         if (folder / "aggregate.csv").exists():
             validation = record.get("validation") or {}
             lines.append(row(f"round {record['round']} (beta {record['beta']:.2f})", record["dataset"],
                              episodes(folder), f"{validation.get('success', '-')}"))
+            lines += seed_rows(out, f"round {record['round']}", record["dataset"], folder)
     if dart is not None and (out / "eval" / "dart" / "aggregate.csv").exists():
         lines.append(row("DART only, same plans (more of the same)", dart, episodes(out / "eval" / "dart"), "-"))
     collected = [f"round {r['round']}: {r['collected']['episodes']} episodes, {r['collected']['fell']} fell"
@@ -117,6 +142,8 @@ def main() -> None:
     parser.add_argument("--beta-decay", type=float, default=0.5, help="beta's factor from round to round")
     parser.add_argument("--label-knot", choices=["time", "nearest"], default="time")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--train-seeds", nargs="*", type=int, default=[], metavar="S",
+                        help="clones of other seeds trained on every round's dataset and examined (clone only)")
     parser.add_argument("--dart", type=Path, metavar="DATASET", help="the DART-only dataset of equal frames")
     parser.add_argument("--records", type=Path, metavar="DIR", help="copy dagger.md and the records here")
     args = parser.parse_args()
@@ -143,12 +170,30 @@ def main() -> None:
     for record in rounds:
         examine(record["checkpoint"], args.dataset, args.out / "eval" / f"round-{record['round']}", args.workers,
                 logs / f"round-{record['round']}.log")
+    if args.train_seeds and not args.policy.endswith(".pt"):
+        parser.error("--train-seeds retrains clones; the learner is not a clone.pt")
+    for seed in args.train_seeds:
+        datasets = [(0, args.dataset)] + [(r["round"], Path(r["dataset"])) for r in rounds]
+        for number, dataset in datasets:
+            other_seed(dataset, seed, args.out / "eval" / f"round-{number}-seed{seed}", args.workers,
+                       logs / f"round-{number}-seed{seed}.log")
     if args.dart is not None:
         fit_clone(args.dart, args.out / "eval" / "dart", args.workers, logs / "dart.log")
     table = write_table(args.out, args.policy, args.dataset, rounds, args.dart,
                         "benchmarks/dagger_small.py " + " ".join(sys.argv[1:]))
     runs = sorted(p.parent for p in args.out.glob("eval/*/aggregate.csv"))
-    report(table, lambda: publish_records(table, runs, args.out, args.records) if args.records else None, started)
+    report(table, lambda: publish(table, runs, args.out, args.records, rounds_dir) if args.records else None, started)
+
+
+def publish(table: Path, runs: list[Path], out: Path, records: Path, rounds_dir: Path) -> None:
+    """The table and the evaluations' records, and each round's ``round.json`` (what it
+    collected, the dataset's statistics, its validation) as ``rounds/round-<r>.json``."""
+    import shutil
+
+    publish_records(table, runs, out, records)
+    (records / "rounds").mkdir(parents=True, exist_ok=True)
+    for marker in sorted(rounds_dir.glob("round-*/round.json")):
+        shutil.copy(marker, records / "rounds" / f"{marker.parent.name}.json")
 
 
 if __name__ == "__main__":
