@@ -72,18 +72,23 @@ def cmd_train(args) -> int:
     return 0
 
 
+def refuse_flags(flags: list[tuple[str, object]], why: str) -> None:
+    """UsageError naming every (flag, given) that was given, with ``why`` they do not apply."""
+    given = [flag for flag, value in flags if value]
+    if given:
+        raise UsageError(f"{', '.join(given)}: {why}")
+
+
 def _train_clone(args, preset, dataset, out, overrides: dict) -> int:
     from dataclasses import replace
 
     from wolfvla.policy.clone.modeling_clone import train_clone
 
-    unused = [flag for flag, given in (("--save-every", args.save_every), ("--plans-per-family", args.plans_per_family),
-                                       ("--image off", args.image == "off"), ("--state proprio", args.state == "proprio"),
-                                       ("--instruction", args.instruction != "tagged"), ("--cache", args.cache),
-                                       ("--resume", args.resume)) if given]
-    if unused:
-        raise UsageError(f"{', '.join(unused)}: not settings of the clone (it trains in about a minute, on its own "
-                         "features: the base-frame state and the goal parsed from the tags)")
+    refuse_flags([("--save-every", args.save_every), ("--plans-per-family", args.plans_per_family),
+                  ("--image off", args.image == "off"), ("--state proprio", args.state == "proprio"),
+                  ("--instruction", args.instruction != "tagged"), ("--cache", args.cache), ("--resume", args.resume)],
+                 "not settings of the clone (it trains in about a minute, on its own features: the base-frame "
+                 "state and the goal parsed from the tags)")
     chosen = {"seed": args.seed, **({"steps": args.steps} if args.steps else {}),
               **({"batch": args.batch_size} if args.batch_size else {})}
     with reported_as_usage(TypeError, prefix="--set: "):
@@ -97,13 +102,10 @@ def _train_baseline(args, preset, dataset, out, overrides: dict) -> int:
     """ACT or Diffusion from scratch, or a pretrained VLA from --pretrained, by lerobot-train."""
     from wolfvla.policy.lerobot_baselines import PRETRAINED, BaselineSettings, train_baseline
 
-    unused = [flag for flag, given in (("--nominal-only", args.nominal_only), ("--plans-per-family", args.plans_per_family),
-                                       ("--image off", args.image == "off"), ("--state proprio", args.state == "proprio"),
-                                       ("--instruction", args.instruction != "tagged"), ("--cache", args.cache))
-              if given]
-    if unused:
-        raise UsageError(f"{', '.join(unused)}: WOLF-VLA's settings; --policy {args.policy} trains on the whole "
-                         "dataset as LeRobot reads it")
+    refuse_flags([("--nominal-only", args.nominal_only), ("--plans-per-family", args.plans_per_family),
+                  ("--image off", args.image == "off"), ("--state proprio", args.state == "proprio"),
+                  ("--instruction", args.instruction != "tagged"), ("--cache", args.cache)],
+                 f"WOLF-VLA's settings; --policy {args.policy} trains on the whole dataset as LeRobot reads it")
     if args.pretrained and args.policy not in PRETRAINED:
         raise UsageError(f"--pretrained applies to {', '.join(PRETRAINED)}; {args.policy} starts from scratch")
     chosen = preset.baselines
