@@ -88,11 +88,11 @@ def table_rows(label: str, records: list[dict]) -> str:
 
 
 def outcomes(records: list[dict], family: str) -> dict[str, bool]:
-    """episode key -> success (the stairs: soft success) of one family."""
-    from wolfvla.reports.tables import STAIRS
+    """episode key -> full success of one family (the stairs: every level reached), the
+    binary outcome a paired test needs."""
+    from wolfvla.reports.tables import episode_score
 
-    key = "soft_success" if family in STAIRS else "success"
-    return {r["key"]: bool(r.get(key)) for r in records if r["family"] == family}
+    return {r["key"]: episode_score(r) == 1.0 for r in records if r["family"] == family}
 
 
 def paired_rows(label: str, records: list[dict], control: list[dict]) -> str:

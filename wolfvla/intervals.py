@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 
 
-def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+def wilson_interval(successes: float, n: int, z: float = 1.96) -> tuple[float, float]:
     """The Wilson score interval (95% by default) of a binomial rate, in [0, 1]; unlike
     the normal approximation it stays inside [0, 1] and is honest at 0/n and n/n."""
     if n <= 0:
@@ -22,10 +22,12 @@ def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, flo
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
-def rate_with_interval(successes: int, n: int) -> str:
-    """'85% [64, 95] (17/20)': the rate, its 95% Wilson interval and the counts."""
+def rate_with_interval(successes: float, n: int) -> str:
+    """'85% [64, 95] (17/20)': the rate, its 95% Wilson interval and the counts. A fractional
+    count (the stairs' soft success sums a fraction per episode) prints one decimal."""
     low, high = wilson_interval(successes, n)
-    return f"{100 * successes / n:.0f}% [{100 * low:.0f}, {100 * high:.0f}] ({successes}/{n})"
+    count = f"{successes:.0f}" if float(successes).is_integer() else f"{successes:.1f}"
+    return f"{100 * successes / n:.0f}% [{100 * low:.0f}, {100 * high:.0f}] ({count}/{n})"
 
 
 def mcnemar_exact(only_first: int, only_second: int) -> float:

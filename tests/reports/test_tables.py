@@ -32,3 +32,19 @@ def test_the_published_table_i_all_row_is_the_mean_of_its_tasks():
     for setting, value in TABLE_I_GROOT_ALL.items():
         mean = sum(task[setting] for task in TABLE_I_GROOT.values()) / len(TABLE_I_GROOT)
         assert abs(mean - value) < 0.15, (setting, mean, value)
+
+
+def test_stairs_episodes_count_the_fraction_of_levels_reached_not_a_success():
+    """An episode that climbed one of three levels adds 1/3 to the stairs' count (the
+    paper's SSR), as the aggregate's soft success does; it is not a full success."""
+    from wolfvla.reports.tables import success_intervals_table, task_counts
+
+    records = [{"family": "stairs_up", "success": False, "soft_success": 1 / 3, "fell": True},
+               {"family": "stairs_up", "success": True, "soft_success": 1.0, "fell": False},
+               {"family": "stairs_up", "success": False, "soft_success": None, "fell": True},
+               {"family": "walk_forward", "success": True, "soft_success": None, "fell": False}]
+    score, n = task_counts(records, "stairs_up")
+    assert n == 3 and abs(score - 4 / 3) < 1e-12
+    assert task_counts(records, "walk_forward") == (1.0, 1)
+    markdown, _ = success_intervals_table({"ours": records})
+    assert "44% [" in markdown and "(1.3/3)" in markdown and "(1/1)" in markdown

@@ -91,8 +91,7 @@ def success_bars(tables: dict[str, pd.DataFrame], path: Path) -> Path:
         values = []
         for family in families:
             part = table[table["family"] == family]
-            column = "soft_success" if family in STAIRS else "success"
-            values.append(float(np.average(part[column].fillna(0), weights=part["episodes"])) if len(part) else 0.0)
+            values.append(float(np.average(part[success_key(family)].fillna(0), weights=part["episodes"])) if len(part) else 0.0)
         ax.bar(np.arange(len(families)) + k * width, values, width, label=policy)
     ax.set_xticks(np.arange(len(families)) + width * (len(tables) - 1) / 2, [ABBREVIATIONS[f] for f in families])
     ax.set_ylabel("success on unseen tasks [%]")

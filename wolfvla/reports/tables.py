@@ -21,6 +21,12 @@ SETTINGS = (False, True)
 STAIRS = ("stairs_up", "stairs_up_down")
 
 
+def success_key(family: str) -> str:
+    """The record field a task is scored by: the stairs count soft success (reaching the
+    top counts even when the robot does not come to rest there), as the paper's Table I."""
+    return "soft_success" if family in STAIRS else "success"
+
+
 def _cell(table: pd.DataFrame, family: str, horizon: str, distractors: bool):
     rows = table[(table["family"] == family) & (table["horizon"] == horizon) & (table["distractors"] == distractors)]
     return rows.iloc[0] if len(rows) else None
@@ -40,7 +46,7 @@ def _fmt(value) -> str:
 def _success_cells(table: pd.DataFrame, family: str) -> list[float]:
     """A task's success (stairs: soft success) per S/M/L x {No Dist., Dist.}; NaN where not run."""
     return [np.nan if (row := _cell(table, family, h, d)) is None else
-            (row["soft_success"] if family in STAIRS else row["success"]) for h in HORIZONS for d in SETTINGS]
+            row[success_key(family)] for h in HORIZONS for d in SETTINGS]
 
 
 def _task_row(table, family):
@@ -51,7 +57,7 @@ def _task_row(table, family):
             if row is None:
                 cells += [None] * 4
                 continue
-            success = row["soft_success"] if family in STAIRS else row["success"]
+            success = row[success_key(family)]
             cells += [success, row["delta_hip"], row["delta_knee"], row["delta_ankle"]]
             successes.append(success)
             standard.append(row["success"])
@@ -257,15 +263,21 @@ INTERVALS_INTRO = ("Success per task (stairs: soft success, as Table I) with its
                    "interval of the pooled counts (the same rate when every task has the same number of episodes).")
 
 
-def task_counts(records: list[dict], family: str) -> tuple[int, int]:
-    """(successes, episodes) of one task; the stairs count soft success (an episode without
-    a soft-success record counts as a failure)."""
-    chosen = [r for r in records if r["family"] == family]
-    key = "soft_success" if family in STAIRS else "success"
-    return sum(bool(r.get(key)) for r in chosen), len(chosen)
+def episode_score(record: dict) -> float:
+    """An episode's success in [0, 1]: on the stairs the fraction of levels it reached (the
+    paper's SSR, 0 when the record has none), elsewhere 0 or 1."""
+    return float(record.get(success_key(record["family"])) or 0.0)
 
 
-def _average_cell(counts: dict[str, tuple[int, int]], families: tuple[str, ...]) -> str:
+def task_counts(records: list[dict], family: str) -> tuple[float, int]:
+    """(summed score, episodes) of one task, so that score / episodes is the rate Table I
+    prints. On the stairs the score is the SSR, so the sum may be fractional: an episode
+    that climbed one of three levels adds 1/3, not a success. A Wilson interval of such a
+    mean is conservative (an outcome in [0, 1] with mean p varies at most p (1 - p))."""
+    return sum(episode_score(r) for r in records if r["family"] == family), sum(r["family"] == family for r in records)
+
+
+def _average_cell(counts: dict[str, tuple[float, int]], families: tuple[str, ...]) -> str:
     from wolfvla.intervals import wilson_interval
 
     if not all(counts.get(f, (0, 0))[1] for f in families):
