@@ -31,9 +31,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from vla_probe import commit, publish_records, report, run_logged, wolfvla  # noqa: E402
-from vla_small import FAMILIES, average, episodes, family_rates  # noqa: E402
-
-PROTOCOL = ("--preset", "small")
+from vla_small import FAMILIES, PROTOCOL, average, episodes, evaluated, family_rates  # noqa: E402
 
 
 def policy_args(checkpoint: str) -> list[str]:
@@ -44,18 +42,12 @@ def policy_args(checkpoint: str) -> list[str]:
 def examine(checkpoint: str, dataset: Path, folder: Path, workers: int, log: Path) -> Path:
     """``checkpoint`` on the protocol's evaluation split (the training tasks read from
     ``dataset``, for the distance to the nearest training plan)."""
-    if not (folder / "aggregate.csv").exists():
-        run_logged(wolfvla("evaluate", *policy_args(checkpoint), *PROTOCOL, "--dataset", str(dataset),
-                           "--workers", str(workers), "--out", str(folder)), log)
-    return folder
+    return evaluated(policy_args(checkpoint), dataset, folder, workers, log)
 
 
 def fit_clone(dataset: Path, folder: Path, workers: int, log: Path) -> Path:
     """The clone trained on ``dataset`` (inside ``evaluate``, as the study's clone) and examined."""
-    if not (folder / "aggregate.csv").exists():
-        run_logged(wolfvla("evaluate", "--policy", "clone", *PROTOCOL, "--dataset", str(dataset),
-                           "--workers", str(workers), "--out", str(folder)), log)
-    return folder
+    return evaluated(["--policy", "clone"], dataset, folder, workers, log)
 
 
 def other_seed(dataset: Path, seed: int, folder: Path, workers: int, log: Path) -> Path:

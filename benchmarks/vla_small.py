@@ -32,13 +32,18 @@ PROTOCOL = ("--preset", "small")
 FAMILIES = ("walk_forward", "side_walk", "turn", "walk_around", "stairs_up", "stairs_up_down", "squat")
 
 
+def evaluated(policy: list[str], dataset: Path, folder: Path, workers: int, log: Path) -> Path:
+    """``wolfvla evaluate`` of ``policy`` (its CLI arguments) on the protocol into ``folder``
+    (the training tasks read from ``dataset``), unless ``folder`` holds a finished one."""
+    if not (folder / "aggregate.csv").exists():
+        run_logged(wolfvla("evaluate", *policy, *PROTOCOL, "--dataset", str(dataset), "--workers", str(workers),
+                           "--out", str(folder)), log)
+    return folder
+
+
 def reference(out: Path, dataset: Path, policy: str, workers: int = 1) -> Path:
     """The expert or the clone (fit from the dataset inside ``evaluate``) on the protocol."""
-    folder = out / "eval" / policy
-    if not (folder / "aggregate.csv").exists():
-        run_logged(wolfvla("evaluate", "--policy", policy, *PROTOCOL, "--dataset", str(dataset), "--workers",
-                           str(workers), "--out", str(folder)), out / "logs" / f"{policy}.log")
-    return folder
+    return evaluated(["--policy", policy], dataset, out / "eval" / policy, workers, out / "logs" / f"{policy}.log")
 
 
 def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None) -> Path:
@@ -50,10 +55,7 @@ def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None) -> P
         run_logged(wolfvla("train", "--policy", "wolfvla", *PROTOCOL, "--dataset", str(dataset), "--out", str(train),
                            "--seed", str(seed), "--image", "on", "--state", state, "--cache", str(out / "cache"),
                            "--resume", *step_args), folder / "log.txt")
-    if not (folder / "aggregate.csv").exists():
-        run_logged(wolfvla("evaluate", "--policy", str(train), *PROTOCOL, "--dataset", str(dataset), "--workers", "1",
-                           "--out", str(folder)), folder / "log.txt")
-    return folder
+    return evaluated(["--policy", str(train)], dataset, folder, 1, folder / "log.txt")
 
 
 def run_name(state: str) -> str:
