@@ -223,3 +223,34 @@ def test_nearest_phase_labels_are_the_experts_at_the_clocks_knot(one_squat, lear
     np.testing.assert_allclose(ours.arrays["action"], recomputed, rtol=0, atol=1e-12)
     clock = PhaseClock(traj, config.label_window)
     assert [clock(k, s[:32], s[32:]) for k, s in enumerate(state)] == list(knots)  # the clock's own knots
+
+
+def test_dagger_coverage_places_the_nominal_rollout_on_its_plan(one_round, tmp_path, capsys):
+    """``wolfvla dagger-coverage``: one group per round and rollout kind, covering every
+    frame; the expert's nominal rollout lies within its tracking error of the plan (3 cm,
+    ``tests/sim/test_execution.py``), no frame is nearer its own knot than the plan's
+    nearest, and the feedback measure is the label's target minus the planned joints."""
+    from wolfvla.cli import main
+    from wolfvla.dagger.coverage import dataset_coverage
+    from wolfvla.dataset.references import load_reference
+
+    root = one_round[0]
+    out = tmp_path / "coverage"
+    assert main(["dagger-coverage", "--dataset", str(root), "--out", str(out)]) == 0
+    groups = json.loads(capsys.readouterr().out)["groups"]
+    assert groups == json.loads((out / "coverage.json").read_text())["groups"]
+    assert [(g["round"], g["rollout"]) for g in groups] == [(0, "nominal"), (1, "dagger")]
+    frames = _frames(root)
+    assert sum(g["frames"] for g in groups) == len(frames)
+    nominal = groups[0]
+    assert nominal["phase_m_p90"] < 0.03 and nominal["nearest_m_p50"] <= nominal["phase_m_p50"]
+    every = dataset_coverage(root)
+    assert (every["nearest_m"] <= every["phase_m"] + 1e-12).all()
+    table = pd.read_parquet(root / EPISODES_TABLE)
+    traj = load_reference(root, table.iloc[1].to_dict())
+    dagger = frames[frames["episode_index"] == 1].sort_values("frame_index")
+    state, action = np.stack(dagger["observation.state"]), np.stack(dagger["action"])
+    k = min(10, traj.knots - 1)
+    expected = np.sqrt(np.mean((action[10] + state[10, 7:32] - traj.q[k, 7:]) ** 2))
+    assert every[every["episode_index"] == 1]["feedback_rms"].iloc[10] == pytest.approx(expected, rel=1e-5)
+    assert "p50 / p90" in (out / "coverage.md").read_text()

@@ -3,7 +3,8 @@
 One module per group of commands, each holding its commands' parsers beside their
 handlers: ``motions`` (robot, solve, execute, preview), ``data`` (generate, validate,
 calibrate-noise), ``training`` (train), ``evaluation`` (evaluate, select-checkpoint)
-and ``studies`` (run, ablate, robustness, paper, dagger, dagger-labels); ``validators`` holds the
+and ``studies`` (run, ablate, robustness, paper, dagger, dagger-labels,
+dagger-coverage); ``validators`` holds the
 checks they share.
 """
 
@@ -19,7 +20,8 @@ from wolfvla.cli.validators import UsageError
 COMMANDS = (studies.add_run, motions.add_robot, motions.add_solve, motions.add_execute, data.add_generate,
             data.add_validate, data.add_calibrate_noise, evaluation.add_evaluate, training.add_train,
             studies.add_ablate, studies.add_robustness, studies.add_paper, evaluation.add_select_checkpoint,
-            motions.add_preview, studies.add_dagger, studies.add_dagger_labels)
+            motions.add_preview, studies.add_dagger, studies.add_dagger_labels,
+            studies.add_dagger_coverage)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -347,3 +347,37 @@ def cmd_dagger_labels(args) -> int:
     print(paths[-1].read_text(), file=sys.stderr)
     print(json.dumps({"out": str(out), "families": result["families"]}))
     return 0
+
+
+# -- dagger-coverage --------------------------------------------------------------------------
+def add_dagger_coverage(sub) -> None:
+    coverage = sub.add_parser("dagger-coverage", help="where a dataset's states lie against their plans, per "
+                                                      "DAgger round and rollout kind (no simulation)",
+                              description="For every frame: the phase distance to its plan at the frame's knot "
+                                          "and to the plan's nearest knot, the joint-velocity error and the "
+                                          "label's feedback; per DAgger round and rollout kind, the median and "
+                                          "90th percentile. Writes OUT/coverage.{json,md}.")
+    coverage.add_argument("--dataset", required=True, metavar="DIR", help="a wolfvla dataset (with or without "
+                                                                         "dagger rounds)")
+    coverage.add_argument("--out", required=True, metavar="DIR")
+    coverage.set_defaults(func=cmd_dagger_coverage)
+
+
+def cmd_dagger_coverage(args) -> int:
+    from tqdm import tqdm
+
+    from wolfvla.cli.validators import require_dataset, require_writable_out
+    from wolfvla.dagger.coverage import coverage_table, dataset_coverage, summarise
+    from wolfvla.dataset.writer import read_episodes_table
+    from wolfvla.files import write_text_atomically
+
+    dataset = require_dataset(args.dataset)
+    out = require_writable_out(args.out)
+    bar = tqdm(total=len(read_episodes_table(dataset)), desc="coverage", unit="episode", file=sys.stderr)
+    rows = summarise(dataset_coverage(dataset, progress=bar.update))
+    bar.close()
+    write_text_atomically(out / "coverage.json", json.dumps({"dataset": str(dataset), "groups": rows}, indent=1))
+    table = write_text_atomically(out / "coverage.md", coverage_table(rows, str(dataset)))
+    print(table.read_text(), file=sys.stderr)
+    print(json.dumps({"out": str(out), "groups": rows}))
+    return 0
