@@ -4,7 +4,7 @@ per family than the one before, and better than more DART data of the same size?
 
     .venv/bin/python benchmarks/dagger_small.py --policy data/small/study/eval/clone/clone.pt \\
         --dataset data/small/dataset --out data/small/dagger-clone [--rounds 3] [--beta 0.3] \\
-        [--beta-decay 0.5] [--workers 2] \\
+        [--beta-decay 0.5] [--label-knot time|nearest] [--label-after-end] [--workers 2] \\
         [--train-seeds 1 2] [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
 
 It runs ``wolfvla dagger`` (roll out, label, aggregate, retrain, validate) into
@@ -92,7 +92,8 @@ def seed_rows(out: Path, label: str, dataset: Path | str, folder: Path) -> list[
 def write_table(out: Path, policy: str, dataset: Path, rounds: list[dict], dart: Path | None, command: str) -> Path:
     lines = ["# DAgger with the OC expert on the `small` protocol", "",
              "Each round: the learner drives on every training plan (the expert acts instead with probability "
-             "beta at each 30 ms step), the OC expert labels every visited state, the episodes join the dataset "
+             "beta at each 30 ms step), the OC expert labels every visited state up to the plan's end (and the "
+             "1 s after it where `--label-after-end` says so), the episodes join the dataset "
              "and the learner is retrained on it from scratch. Every row is examined closed loop in MuJoCo on "
              "the `small` protocol's evaluation split (210 episodes: S/M/L x with and without distractors x 5 "
              "per family, unseen references, perturbed starts); success with its 95% Wilson interval (stairs: "
@@ -133,6 +134,8 @@ def main() -> None:
     parser.add_argument("--beta", type=float, default=0.3)
     parser.add_argument("--beta-decay", type=float, default=0.5, help="beta's factor from round to round")
     parser.add_argument("--label-knot", choices=["time", "nearest"], default="time")
+    parser.add_argument("--label-after-end", action="store_true",
+                        help="record the steps after the plan's end too (the runs before this option did)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--train-seeds", nargs="*", type=int, default=[], metavar="S",
                         help="clones of other seeds trained on every round's dataset and examined (clone only)")
@@ -157,7 +160,8 @@ def main() -> None:
         run_logged(wolfvla("dagger", "--policy", args.policy, "--dataset", str(args.dataset), "--out", str(rounds_dir),
                            "--rounds", str(args.rounds), "--beta", str(args.beta),
                            "--beta-decay", str(args.beta_decay), "--label-knot", args.label_knot,
-                           *PROTOCOL, "--workers", str(args.workers), *resume), logs / "dagger.log")
+                           *(["--label-after-end"] if args.label_after_end else []), *PROTOCOL,
+                           "--workers", str(args.workers), *resume), logs / "dagger.log")
     rounds = json.loads((rounds_dir / "rounds.json").read_text())["rounds"]
     for record in rounds:
         examine(record["checkpoint"], args.dataset, args.out / "eval" / f"round-{record['round']}", args.workers,

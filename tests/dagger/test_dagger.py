@@ -143,6 +143,28 @@ def test_with_beta_one_an_episode_is_the_experts_own_rollout(one_squat):
         np.testing.assert_array_equal(ours.arrays[name], getattr(theirs, name))
 
 
+def test_the_steps_after_the_plans_end_run_but_are_recorded_only_when_asked(one_squat):
+    """After the plan's end the time-index label holds the last knot wherever the learner
+    is; by default those frames are not recorded (``label_after_end``), yet they run: the
+    episode is the same up to the plan's end either way."""
+    from wolfvla.benchmark.policies import ZeroPolicy
+    from wolfvla.dagger.plans import read_plans
+    from wolfvla.dagger.rollout import dagger_episode
+    from wolfvla.dataset.references import load_reference
+    from wolfvla.scene.mjcf import build_robot
+
+    plan = read_plans(one_squat[0])[0]
+    traj = load_reference(one_squat[0], plan.row)
+    robot = build_robot(plan.task().scene)
+    config = replace(ROUND, beta=1.0, extra_steps=4)
+    plain = dagger_episode(ZeroPolicy(), traj, robot, "squat", config, seed=11)
+    after = dagger_episode(ZeroPolicy(), traj, robot, "squat", replace(config, label_after_end=True), seed=11)
+    assert plain.episode.frames == after.episode.frames == traj.knots + 4
+    assert plain.kept == traj.knots and after.kept == traj.knots + 4
+    assert len(plain.arrays["action"]) == traj.knots
+    np.testing.assert_array_equal(plain.arrays["state"], after.arrays["state"][:traj.knots])
+
+
 def test_beta_per_step_and_per_episode_draw_as_documented():
     from wolfvla.dagger.learner import MixedActor
 

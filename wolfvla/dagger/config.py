@@ -46,7 +46,11 @@ class DaggerConfig:
         ``wolfvla.task.start``); NO_PERTURBATION starts on the plan's first knot, as
         generation's rollouts do.
     extra_steps: control steps after the plan's end (the expert then holds its last
-        knot): a learner that lags still gets labels until it has caught up.
+        knot): the episode runs on, so a learner that lags can still arrive or fall.
+    label_after_end: record those steps' frames too (off by default). With time-index
+        labels they all say "hold the last knot", however far the learner still is from
+        it: on `small` their feedback reached five times the plan's in walk-forward, and
+        the clone retrained with them lost side-walk (`benchmarks/results/dagger/`).
     fall: where a fallen episode is cut (``FallCut``).
     min_frames: shorter episodes (a cut early fall) are dropped, counted, not written
         (``wolfvla validate`` refuses episodes under 10 frames).
@@ -67,6 +71,7 @@ class DaggerConfig:
     target_noise: float = 0.0
     start: StartPerturbation = field(default_factory=StartPerturbation)
     extra_steps: int = 33
+    label_after_end: bool = False
     fall: FallCut = field(default_factory=FallCut)
     min_frames: int = 10
     label_knot: str = "time"

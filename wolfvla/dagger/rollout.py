@@ -1,5 +1,6 @@
 """One DAgger episode: the learner drives (the expert with probability beta), the expert
-labels every visited state, and a fall cuts the episode before it started.
+labels every visited state, and a fall cuts the episode before it started; the frames
+after the plan's end are left out unless ``DaggerConfig.label_after_end``.
 
 The episode runs through ``wolfvla.sim.execute`` with ``MixedActor`` as its actor, so the
 expert's label at a state is computed exactly as generation computes its demonstrations
@@ -27,7 +28,7 @@ class DaggerEpisode:
     """The kept frames (``episode`` cut before a fall) and what happened."""
 
     episode: Episode
-    kept: int  # frames kept (all, when it did not fall)
+    kept: int  # frames kept (up to the plan's end, or all with label_after_end, when it did not fall)
     fell: bool
     fall_step: int | None
     expert_steps: list[bool]
@@ -95,5 +96,7 @@ def dagger_episode(policy, traj: Trajectory, robot, instruction: str, config: Da
             return float(terrain.height(np.array([x]), np.array([y]))[0])
 
         kept = fall_start(episode.state, traj, fall_step, config.fall, ground)
+    if not config.label_after_end:
+        kept = min(kept, traj.knots)  # frame k is step k; the plan's steps are 0..knots-1
     return DaggerEpisode(episode, kept, fall_step is not None, fall_step, actor.expert_steps, offsets,
                          clock.knots if clock is not None else None)
