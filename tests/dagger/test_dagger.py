@@ -261,7 +261,8 @@ def test_dagger_coverage_places_the_nominal_rollout_on_its_plan(one_round, tmp_p
     assert main(["dagger-coverage", "--dataset", str(root), "--out", str(out)]) == 0
     groups = json.loads(capsys.readouterr().out)["groups"]
     assert groups == json.loads((out / "coverage.json").read_text())["groups"]
-    assert [(g["round"], g["rollout"]) for g in groups] == [(0, "nominal"), (1, "dagger")]
+    assert [(g["round"], g["rollout"], g["after_end"]) for g in groups] == [(0, "nominal", False),
+                                                                            (1, "dagger", False)]
     frames = _frames(root)
     assert sum(g["frames"] for g in groups) == len(frames)
     nominal = groups[0]
@@ -276,3 +277,8 @@ def test_dagger_coverage_places_the_nominal_rollout_on_its_plan(one_round, tmp_p
     expected = np.sqrt(np.mean((action[10] + state[10, 7:32] - traj.q[k, 7:]) ** 2))
     assert every[every["episode_index"] == 1]["feedback_rms"].iloc[10] == pytest.approx(expected, rel=1e-5)
     assert "p50 / p90" in (out / "coverage.md").read_text()
+    from wolfvla.dagger.coverage import episode_coverage
+
+    held = episode_coverage(traj, state[[10, 10]], action[[10, 10]], np.array([traj.knots - 1, traj.knots + 3]))
+    assert list(held["after_end"]) == [False, True]  # past the end the last knot is the one held
+    assert held["phase_m"][0] == held["phase_m"][1] and held["feedback_rms"][0] == held["feedback_rms"][1]

@@ -13,7 +13,9 @@ reference (``meta/wolfvla_references``),
 - ``feedback_rms``: RMS of the label's joint target minus the planned joint position
   [rad], the part of the label that the feedback law adds to the plan.
 
-``summarise`` gives each group's frames and the median and 90th percentile of each.
+``summarise`` gives each group's frames and the median and 90th percentile of each, the
+frames after the plan's end (the expert holding its last knot, recorded by DAgger rounds
+with ``label_after_end``) apart from the plan's own.
 """
 
 from __future__ import annotations
@@ -27,7 +29,8 @@ MEASURES = ("phase_m", "nearest_m", "velocity_rms", "feedback_rms")
 
 def episode_coverage(traj, state: np.ndarray, action: np.ndarray, frame_index: np.ndarray) -> dict[str, np.ndarray]:
     """The four measures of one episode's frames (``state`` N x 63, ``action`` N x 25 delta
-    joint targets relative to the measured joints)."""
+    joint targets relative to the measured joints) and ``after_end``: the frame lies past
+    the plan's last step."""
     from wolfvla.dagger.label_quality import phase_distance
 
     knots = np.minimum(np.asarray(frame_index, dtype=int), traj.knots - 1)  # the last knot is held after the end
@@ -40,12 +43,13 @@ def episode_coverage(traj, state: np.ndarray, action: np.ndarray, frame_index: n
     velocity = np.sqrt(np.mean((state[:, 38:63] - traj.v[knots, 6:]) ** 2, axis=1))
     target = action + state[:, 7:32]
     feedback = np.sqrt(np.mean((target - traj.q[knots, 7:]) ** 2, axis=1))
-    return {"phase_m": phase, "nearest_m": nearest, "velocity_rms": velocity, "feedback_rms": feedback}
+    return {"phase_m": phase, "nearest_m": nearest, "velocity_rms": velocity, "feedback_rms": feedback,
+            "after_end": np.asarray(frame_index) >= traj.knots}
 
 
 def dataset_coverage(dataset: Path | str, progress=None):
-    """One row per frame: episode, family, dagger round (0 before any), rollout kind and
-    the four measures (a pandas DataFrame). ``progress(n)`` is told of every n episodes done."""
+    """One row per frame: episode, family, dagger round (0 before any), rollout kind, the
+    four measures and ``after_end`` (a pandas DataFrame). ``progress(n)`` is told of every n episodes done."""
     import pandas as pd
 
     from wolfvla.dataset.references import load_reference
@@ -76,11 +80,12 @@ def dataset_coverage(dataset: Path | str, progress=None):
 
 
 def summarise(frames) -> list[dict]:
-    """Per (round, rollout kind): frames, episodes, and each measure's median and 90th percentile."""
+    """Per (round, rollout kind, after the plan's end or not): frames, episodes, and each
+    measure's median and 90th percentile."""
     rows = []
-    for (dagger_round, rollout), part in frames.groupby(["round", "rollout"], sort=True):
-        row = {"round": int(dagger_round), "rollout": rollout, "episodes": int(part["episode_index"].nunique()),
-               "frames": int(len(part))}
+    for (dagger_round, rollout, after), part in frames.groupby(["round", "rollout", "after_end"], sort=True):
+        row = {"round": int(dagger_round), "rollout": rollout, "after_end": bool(after),
+               "episodes": int(part["episode_index"].nunique()), "frames": int(len(part))}
         for measure in MEASURES:
             row[f"{measure}_p50"] = round(float(part[measure].median()), 4)
             row[f"{measure}_p90"] = round(float(part[measure].quantile(0.9)), 4)
@@ -90,14 +95,16 @@ def summarise(frames) -> list[dict]:
 
 def coverage_table(rows: list[dict], dataset: str) -> str:
     """The markdown table of ``summarise``'s rows."""
-    header = ["round", "rollout", "episodes", "frames"] + [f"{m} p50 / p90" for m in MEASURES]
+    header = ["round", "rollout", "frames of", "episodes", "frames"] + [f"{m} p50 / p90" for m in MEASURES]
     lines = [f"Where the states of `{dataset}` lie against their plans (`wolfvla.dagger.coverage`): phase "
              "distance at the frame's knot and to the nearest knot of the plan [m], joint-velocity error "
              "[rad/s] and the label's feedback (target minus planned joints) [rad], RMS over the joints; "
-             "median / 90th percentile over each group's frames.", "",
-             "| " + " | ".join(header) + " |", "|---|---|---:|---:|" + "---|" * len(MEASURES)]
+             "median / 90th percentile over each group's frames; 'after end': the frames past the plan's last "
+             "step (the expert holding its last knot).", "",
+             "| " + " | ".join(header) + " |", "|---|---|---|---:|---:|" + "---|" * len(MEASURES)]
     for r in rows:
-        cells = [str(r["round"]), r["rollout"], str(r["episodes"]), str(r["frames"])]
+        cells = [str(r["round"]), r["rollout"], "after end" if r["after_end"] else "the plan", str(r["episodes"]),
+                 str(r["frames"])]
         cells += [f"{r[f'{m}_p50']:.3f} / {r[f'{m}_p90']:.3f}" for m in MEASURES]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
