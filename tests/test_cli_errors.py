@@ -390,3 +390,27 @@ def test_dagger_labels_bad_input(tmp_path, capsys, extra, names):
     assert names in err and len(err.splitlines()) == 1 and not out.exists()
     assert main(["dagger-labels", "--dataset", str(tmp_path / "nothing"), "--out", str(out)]) == 2
     assert "not a dataset" in capsys.readouterr().err and not out.exists()
+
+
+def test_dagger_coverage_bad_input(tmp_path, capsys):
+    """One line, exit 2, nothing written: not a dataset; a dataset without frames; an
+    episode whose OC reference is missing."""
+    import pandas as pd
+
+    out = tmp_path / "out"
+    assert main(["dagger-coverage", "--dataset", str(tmp_path / "nothing"), "--out", str(out)]) == 2
+    assert "not a dataset" in capsys.readouterr().err and not out.exists()
+    dataset = tmp_path / "dataset"
+    (dataset / "meta").mkdir(parents=True)
+    (dataset / "meta" / "info.json").write_text("{}")
+    pd.DataFrame({"episode_index": [0], "plan_id": ["p"], "family": ["squat"], "rollout": ["nominal"]}).to_parquet(
+        dataset / "meta" / "wolfvla_episodes.parquet")
+    assert main(["dagger-coverage", "--dataset", str(dataset), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "no frames" in err and len(err.splitlines()) == 1 and not out.exists()
+    (dataset / "data" / "chunk-000").mkdir(parents=True)
+    pd.DataFrame({"episode_index": [0], "frame_index": [0], "observation.state": [[0.0] * 63],
+                  "action": [[0.0] * 25]}).to_parquet(dataset / "data" / "chunk-000" / "file-000.parquet")
+    assert main(["dagger-coverage", "--dataset", str(dataset), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "reference of plan p" in err and len(err.splitlines()) == 1 and not out.exists()

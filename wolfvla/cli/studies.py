@@ -375,9 +375,13 @@ def cmd_dagger_coverage(args) -> int:
 
     dataset = require_dataset(args.dataset)
     out = require_writable_out(args.out)
-    bar = tqdm(total=len(read_episodes_table(dataset)), desc="coverage", unit="episode", file=sys.stderr)
-    rows = summarise(dataset_coverage(dataset, progress=bar.update))
-    bar.close()
+    with reported_as_usage(ValueError, FileNotFoundError):
+        bar = tqdm(total=len(read_episodes_table(dataset)), desc="coverage", unit="episode", file=sys.stderr,
+                   delay=1.0)  # a dataset refused at once prints its one line only
+        try:
+            rows = summarise(dataset_coverage(dataset, progress=bar.update))
+        finally:
+            bar.close()
     write_text_atomically(out / "coverage.json", json.dumps({"dataset": str(dataset), "groups": rows}, indent=1))
     table = write_text_atomically(out / "coverage.md", coverage_table(rows, str(dataset)))
     print(table.read_text(), file=sys.stderr)

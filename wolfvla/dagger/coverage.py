@@ -49,7 +49,8 @@ def episode_coverage(traj, state: np.ndarray, action: np.ndarray, frame_index: n
 
 def dataset_coverage(dataset: Path | str, progress=None):
     """One row per frame: episode, family, dagger round (0 before any), rollout kind, the
-    four measures and ``after_end`` (a pandas DataFrame). ``progress(n)`` is told of every n episodes done."""
+    four measures and ``after_end``; ValueError for a dataset without frames or with an
+    episode whose OC reference is missing (a pandas DataFrame). ``progress(n)`` is told of every n episodes done."""
     import pandas as pd
 
     from wolfvla.dataset.references import load_reference
@@ -60,7 +61,10 @@ def dataset_coverage(dataset: Path | str, progress=None):
     table = read_episodes_table(root)
     rounds = table["dagger_round"] if "dagger_round" in table else pd.Series(0, index=table.index)
     columns = ["episode_index", "frame_index", STATE_KEY, ACTION_KEY]
-    frames = pd.concat([pd.read_parquet(f, columns=columns) for f in sorted((root / "data").glob("chunk-*/*.parquet"))],
+    files = sorted((root / "data").glob("chunk-*/*.parquet"))
+    if table.empty or not files:
+        raise ValueError(f"{root} has no episodes or no frames (data/chunk-*/*.parquet)")
+    frames = pd.concat([pd.read_parquet(f, columns=columns) for f in files],
                        ignore_index=True).sort_values(["episode_index", "frame_index"])
     by_episode = dict(tuple(frames.groupby("episode_index")))
     references: dict[str, object] = {}
