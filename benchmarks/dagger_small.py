@@ -136,6 +136,8 @@ def main() -> None:
     parser.add_argument("--label-knot", choices=["time", "nearest"], default="time")
     parser.add_argument("--label-after-end", action="store_true",
                         help="record the steps after the plan's end too (the runs before this option did)")
+    parser.add_argument("--max-phase-distance", default="0.1", metavar="M",
+                        help="cut DAgger episodes farther than M m from the plan (inf: keep all; before it, all kept)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--train-seeds", nargs="*", type=int, default=[], metavar="S",
                         help="clones of other seeds trained on every round's dataset and examined (clone only)")
@@ -160,7 +162,8 @@ def main() -> None:
         run_logged(wolfvla("dagger", "--policy", args.policy, "--dataset", str(args.dataset), "--out", str(rounds_dir),
                            "--rounds", str(args.rounds), "--beta", str(args.beta),
                            "--beta-decay", str(args.beta_decay), "--label-knot", args.label_knot,
-                           *(["--label-after-end"] if args.label_after_end else []), *PROTOCOL,
+                           *(["--label-after-end"] if args.label_after_end else []),
+                           "--max-phase-distance", args.max_phase_distance, *PROTOCOL,
                            "--workers", str(args.workers), *resume), logs / "dagger.log")
     rounds = json.loads((rounds_dir / "rounds.json").read_text())["rounds"]
     for record in rounds:

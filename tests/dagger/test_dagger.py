@@ -203,6 +203,37 @@ def test_a_fall_is_cut_where_it_started():
     assert fall_start(state, Plan, 19, FallCut(), lambda x, y: 0.0) == 10
 
 
+def test_an_episode_is_cut_where_it_leaves_the_plan_by_more_than_the_limit(one_squat):
+    """``first_far_frame``: the first frame farther than the limit from the plan at its
+    label's knot; a round with a limit below the expert's own tracking error keeps none of
+    a rollout's frames beyond its first, and ``inf`` keeps them all."""
+    from wolfvla.benchmark.policies import ZeroPolicy
+    from wolfvla.dagger.plans import read_plans
+    from wolfvla.dagger.rollout import dagger_episode, first_far_frame
+    from wolfvla.dataset.references import load_reference
+    from wolfvla.scene.mjcf import build_robot
+
+    class Plan:  # a standing plan at 0.9 m
+        knots = 20
+        q = np.tile(np.r_[0, 0, 0.9, 0, 0, 0, 1, np.zeros(25)], (21, 1))
+
+    state = np.zeros((20, 63))
+    state[:, :32] = Plan.q[:20]
+    state[:, 0] = np.linspace(0.0, 0.19, 20)  # drifting 1 cm a frame
+    assert first_far_frame(state, Plan, np.arange(20), 0.1) == 11
+    assert first_far_frame(state, Plan, np.arange(20), 1.0) == 20
+    plan = read_plans(one_squat[0])[0]
+    traj = load_reference(one_squat[0], plan.row)
+    robot = build_robot(plan.task().scene)
+    config = replace(ROUND, beta=1.0)
+    kept = dagger_episode(ZeroPolicy(), traj, robot, "squat", replace(config, max_phase_distance_m=1e-4), seed=11)
+    every = dagger_episode(ZeroPolicy(), traj, robot, "squat", replace(config, max_phase_distance_m=float("inf")),
+                           seed=11)
+    assert kept.kept < 5 and every.kept == traj.knots
+    with pytest.raises(ValueError, match="max_phase_distance_m"):
+        replace(config, max_phase_distance_m=0.0)
+
+
 # -- label quality on the round (``wolfvla.dagger.label_quality``) ---------------------------------
 def test_dagger_labels_measures_the_rounds_visited_states(one_round, tmp_path, capsys):
     """``wolfvla dagger-labels`` on the round: per-family counts that add up, the report's

@@ -241,6 +241,9 @@ def add_dagger(sub) -> None:
                         help="with --label-knot nearest: knots the expert's clock may move per step (default 5)")
     dagger.add_argument("--label-after-end", action="store_true",
                         help="also record the steps after the plan's end (the expert holding its last knot)")
+    dagger.add_argument("--max-phase-distance", type=float, default=0.1, metavar="M",
+                        help="cut an episode at its first frame farther than M m from the plan (default 0.1; "
+                             "inf keeps every frame)")
     dagger.add_argument("--seed", type=int, default=0)
     dagger.add_argument("--workers", type=int, default=1)
     dagger.add_argument("--backend", default="process", choices=["process", "ray"])
@@ -259,7 +262,7 @@ def _dagger_settings(args):
     dagger = DaggerConfig(rollouts_per_plan=args.rollouts_per_plan, beta=args.beta, beta_mode=args.beta_mode,
                           target_noise=args.noise, seed=args.seed, label_knot=args.label_knot,
                           label_window=args.label_window, label_after_end=args.label_after_end,
-                          start=NO_PERTURBATION if args.no_start_perturbation else StartPerturbation())
+                          max_phase_distance_m=args.max_phase_distance, start=NO_PERTURBATION if args.no_start_perturbation else StartPerturbation())
     rounds = RoundsConfig(rounds=args.rounds, beta_decay=args.beta_decay, retrain=args.retrain, preset=args.preset,
                           train_steps=args.train_steps, validation_episodes=args.validation_episodes,
                           validation_families=tuple(args.validation_families) if args.validation_families else None)

@@ -52,6 +52,12 @@ class DaggerConfig:
         it: on `small` their feedback reached five times the plan's in walk-forward, and
         the clone retrained with them lost side-walk (`benchmarks/results/dagger/`).
     fall: where a fallen episode is cut (``FallCut``).
+    max_phase_distance_m: an episode is also cut at its first frame farther than this from
+        the plan at its label's knot (``label_quality.phase_distance``): there the labels
+        come from a feedback law far from the states it was linearised about. 0.1 m is
+        1.5 times the DART rollouts' 90th percentile (0.064 m on `small`); on `small` the
+        frames it removed (under 1%) were what made round 2 collapse
+        (`benchmarks/results/dagger/`). ``inf`` keeps every frame.
     min_frames: shorter episodes (a cut early fall) are dropped, counted, not written
         (``wolfvla validate`` refuses episodes under 10 frames).
     label_knot: the knot the expert labels a visited state from: ``time`` (default: the
@@ -73,6 +79,7 @@ class DaggerConfig:
     extra_steps: int = 33
     label_after_end: bool = False
     fall: FallCut = field(default_factory=FallCut)
+    max_phase_distance_m: float = 0.1
     min_frames: int = 10
     label_knot: str = "time"
     label_window: int = 5
@@ -89,6 +96,9 @@ class DaggerConfig:
             raise ValueError(f"unknown beta mode {self.beta_mode!r}; choose one of {', '.join(BETA_MODES)}")
         if self.label_knot not in LABEL_KNOTS:
             raise ValueError(f"unknown label knot {self.label_knot!r}; choose one of {', '.join(LABEL_KNOTS)}")
+        if not self.max_phase_distance_m > 0:
+            raise ValueError(f"max_phase_distance_m must be positive (inf keeps every frame); got "
+                             f"{self.max_phase_distance_m}")
         if self.label_window < 0:
             raise ValueError("label_window must be >= 0")
         if self.target_noise < 0 or self.extra_steps < 0 or self.min_frames < 1:

@@ -1,5 +1,6 @@
 """One DAgger episode: the learner drives (the expert with probability beta), the expert
-labels every visited state, and a fall cuts the episode before it started; the frames
+labels every visited state, and a fall cuts the episode before it started, as does the
+first frame farther from the plan than ``DaggerConfig.max_phase_distance_m``; the frames
 after the plan's end are left out unless ``DaggerConfig.label_after_end``.
 
 The episode runs through ``wolfvla.sim.execute`` with ``MixedActor`` as its actor, so the
@@ -69,6 +70,17 @@ def fall_start(state: np.ndarray, traj: Trajectory, fall_step: int, cut: FallCut
     return start
 
 
+def first_far_frame(state: np.ndarray, traj: Trajectory, knots: np.ndarray, limit_m: float) -> int:
+    """The first frame whose phase distance to the plan at its label's knot (``knots``,
+    one per frame) exceeds ``limit_m``; ``len(state)`` when none does."""
+    from wolfvla.dagger.label_quality import phase_distance
+
+    for k, (q, knot) in enumerate(zip(state[:, :32], knots)):
+        if phase_distance(traj, np.asarray(q, dtype=float), np.array([int(knot)]))[0] > limit_m:
+            return k
+    return len(state)
+
+
 def dagger_episode(policy, traj: Trajectory, robot, instruction: str, config: DaggerConfig,
                    seed: int) -> DaggerEpisode:
     """Roll the learner out on the plan ``traj`` in ``robot``'s scene from a start drawn
@@ -98,5 +110,8 @@ def dagger_episode(policy, traj: Trajectory, robot, instruction: str, config: Da
         kept = fall_start(episode.state, traj, fall_step, config.fall, ground)
     if not config.label_after_end:
         kept = min(kept, traj.knots)  # frame k is step k; the plan's steps are 0..knots-1
+    if np.isfinite(config.max_phase_distance_m):
+        knots = np.array(clock.knots) if clock is not None else np.minimum(np.arange(episode.frames), traj.knots - 1)
+        kept = min(kept, first_far_frame(episode.state[:kept], traj, knots[:kept], config.max_phase_distance_m))
     return DaggerEpisode(episode, kept, fall_step is not None, fall_step, actor.expert_steps, offsets,
                          clock.knots if clock is not None else None)
