@@ -26,8 +26,8 @@ from matplotlib.figure import Figure
 
 from wolfvla.dataset.stats import ABBREVIATIONS
 from wolfvla.files import read_json_lines, write_text_atomically
-from wolfvla.reports.tables import (INTERVALS_INTRO, STAIRS, ablation_table, comparison_table, robustness_table,
-                                    safety_table, success_intervals_table, table1)
+from wolfvla.reports.tables import (INTERVALS_INTRO, ablation_table, comparison_table, robustness_table,
+                                    safety_table, success_intervals_table, success_key, table1)
 from wolfvla.results_layout import RunsLayout
 
 POLICY_ORDER = ("wolfvla", "act", "diffusion", "clone", "clone_nominal_only", "expert", "stand", "zero")
@@ -91,7 +91,8 @@ def success_bars(tables: dict[str, pd.DataFrame], path: Path) -> Path:
         values = []
         for family in families:
             part = table[table["family"] == family]
-            values.append(float(np.average(part[success_key(family)].fillna(0), weights=part["episodes"])) if len(part) else 0.0)
+            score = part[success_key(family)].fillna(0)
+            values.append(float(np.average(score, weights=part["episodes"])) if len(part) else 0.0)
         ax.bar(np.arange(len(families)) + k * width, values, width, label=policy)
     ax.set_xticks(np.arange(len(families)) + width * (len(tables) - 1) / 2, [ABBREVIATIONS[f] for f in families])
     ax.set_ylabel("success on unseen tasks [%]")
