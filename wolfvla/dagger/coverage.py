@@ -48,9 +48,10 @@ def episode_coverage(traj, state: np.ndarray, action: np.ndarray, frame_index: n
 
 
 def dataset_coverage(dataset: Path | str, progress=None):
-    """One row per frame: episode, family, dagger round (0 before any), rollout kind, the
-    four measures and ``after_end``; ValueError for a dataset without frames or with an
-    episode whose OC reference is missing (a pandas DataFrame). ``progress(n)`` is told of every n episodes done."""
+    """A pandas DataFrame, one row per frame: episode, family, dagger round (0 before any),
+    rollout kind, the four measures and ``after_end``. ValueError for a dataset without
+    frames or with an episode whose OC reference is missing. ``progress(n)`` is told of
+    every n episodes done."""
     import pandas as pd
 
     from wolfvla.dataset.references import load_reference

@@ -22,8 +22,8 @@ STAIRS = ("stairs_up", "stairs_up_down")
 
 
 def success_key(family: str) -> str:
-    """The record field a task is scored by: the stairs count soft success (reaching the
-    top counts even when the robot does not come to rest there), as the paper's Table I."""
+    """The record field a task is scored by: the stairs count soft success (the fraction of
+    the stair levels reached), as the paper's Table I; the others success."""
     return "soft_success" if family in STAIRS else "success"
 
 
