@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import pickle
 import shutil
@@ -255,6 +256,24 @@ def test_paper_bad_input(tmp_path, capsys):
     (tmp_path / "file").write_text("x")
     code = main(["paper", "--preset", "tiny", "--runs", str(tmp_path), "--out", str(tmp_path / "file")])
     _assert_usage_error(code, capsys.readouterr().err, "paper", "not a folder")
+
+
+def test_paper_from_records_of_another_preset_or_of_none_is_refused(tmp_path, capsys):
+    """--results reads its preset from the records' protocol.json; one it cannot tell, or
+    one that contradicts --preset, is a usage error and nothing is written."""
+    records, out = tmp_path / "records", tmp_path / "paper"
+    (records / "eval").mkdir(parents=True)
+    code = main(["paper", "--results", str(records), "--out", str(out)])
+    _assert_usage_error(code, capsys.readouterr().err, "paper", "give --preset")
+    for policy, preset in (("clone", "small"), ("expert", "tiny")):
+        (records / "eval" / policy).mkdir()
+        (records / "eval" / policy / "protocol.json").write_text(json.dumps({"protocol": {"dataset_preset": preset}}))
+    code = main(["paper", "--results", str(records), "--out", str(out)])
+    _assert_usage_error(code, capsys.readouterr().err, "paper", "mixes", "small, tiny")
+    (records / "eval" / "expert" / "protocol.json").unlink()
+    code = main(["paper", "--preset", "tiny", "--results", str(records), "--out", str(out)])
+    _assert_usage_error(code, capsys.readouterr().err, "paper", "preset small, not tiny")
+    assert not out.exists()
 
 
 # -- the learning commands' bad input ----------------------------------------------------------

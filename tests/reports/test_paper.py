@@ -214,7 +214,7 @@ def test_paper_from_records_writes_nothing_into_them(studied, tmp_path, monkeypa
     checkout.mkdir()
     (checkout / "pyproject.toml").write_text('[project]\nname = "wolfvla"\n')
     monkeypatch.chdir(checkout)
-    assert main(["paper", "--preset", "tiny", "--results", str(records)]) == 0
+    assert main(["paper", "--results", str(records)]) == 0  # the preset read from the records
     assert sorted(p.relative_to(records) for p in records.rglob("*")) == before
     assert (checkout / "data" / "paper" / "tiny" / "table2.md").exists()
 

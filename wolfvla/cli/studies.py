@@ -174,7 +174,8 @@ def add_paper(sub) -> None:
                                        "and LaTeX, beside the published numbers) and the figures, from RUNS/PRESET; "
                                        "nothing is trained or rolled out. Missing results are named with the "
                                        "command that makes them.")
-    paper.add_argument("--preset", default="tiny", choices=sorted(PRESETS))
+    paper.add_argument("--preset", choices=sorted(PRESETS),
+                       help="default: tiny; with --results, the preset its records were examined on")
     where = paper.add_mutually_exclusive_group()
     where.add_argument("--runs", metavar="DIR", help=RUNS_HELP)
     where.add_argument("--results", metavar="DIR",
@@ -186,20 +187,38 @@ def add_paper(sub) -> None:
     paper.set_defaults(func=cmd_paper)
 
 
+def paper_preset(args, layout) -> str:
+    """--preset, or with --results the preset the records were examined on (their
+    protocol.json), which names the commands that fill the paper's gaps; tiny otherwise."""
+    from wolfvla.reports.paper import records_presets
+
+    if not (args.results and layout.root.is_dir()):
+        return args.preset or "tiny"
+    presets = sorted(records_presets(layout))
+    if len(presets) > 1:
+        raise UsageError(f"--results {layout.root} mixes evaluations of the presets {', '.join(presets)}")
+    if args.preset and presets and args.preset not in presets:
+        raise UsageError(f"--results {layout.root} was examined on preset {presets[0]}, not {args.preset}")
+    if not (args.preset or presets):
+        raise UsageError(f"--results {layout.root} holds no protocol.json that names its preset; give --preset")
+    return args.preset or presets[0]
+
+
 def cmd_paper(args) -> int:
     from wolfvla.reports.paper import regenerate
     from wolfvla.results_layout import RunsLayout, project_root
 
-    layout = RunsLayout(Path(args.results)) if args.results else RunsLayout.for_preset(args.preset, args.runs)
+    layout = RunsLayout(Path(args.results)) if args.results else RunsLayout.for_preset(args.preset or "tiny", args.runs)
+    preset = paper_preset(args, layout)
     if not layout.root.is_dir():
-        raise UsageError(f"no results for preset {args.preset} under {layout.root}; run "
-                         f"`wolfvla run --preset {args.preset}` first")
+        raise UsageError(f"no results for preset {preset} under {layout.root}; run "
+                         f"`wolfvla run --preset {preset}` first")
     # records (--results) are read, never written to: the paper and the commands that fill its
     # gaps go to the checkout's working folders (data/paper, data/runs/PRESET)
-    default_out = project_root() / "data" / "paper" / args.preset if args.results else layout.root / "paper"
+    default_out = project_root() / "data" / "paper" / preset if args.results else layout.root / "paper"
     out = require_out_folder(args.out if args.out else default_out)
-    work = RunsLayout.for_preset(args.preset) if args.results else layout
-    report = regenerate(layout, out, args.preset, work=work)
+    work = RunsLayout.for_preset(preset) if args.results else layout
+    report = regenerate(layout, out, preset, work=work)
     for what, command in report.missing:
         print(f"missing: {what}\n    make it with: {command}", file=sys.stderr)
     print(json.dumps({"out": str(out), **report.to_dict()}))

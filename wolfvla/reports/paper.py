@@ -50,6 +50,14 @@ def read_episodes(folder: Path | str) -> list[dict]:
     return [r for path in sorted(folder.glob("seed*/episodes.jsonl")) for r in read_json_lines(path)]
 
 
+def records_presets(layout: RunsLayout) -> set[str]:
+    """The presets whose protocol every evaluation under ``layout`` was examined on
+    (``protocol.json``'s ``dataset_preset``, seeds included): a records folder says which
+    preset its commands belong to, so ``wolfvla paper --results`` need not be told."""
+    files = [*layout.root.glob("eval/*/protocol.json"), *layout.root.glob("eval/*/seed*/protocol.json")]
+    return {json.loads(path.read_text())["protocol"]["dataset_preset"] for path in files}
+
+
 def evaluated_policies(layout: RunsLayout) -> dict[str, Path]:
     """Every ``eval/<policy>`` folder with results, the paper's policies first."""
     root = layout.root / "eval"
