@@ -78,6 +78,24 @@ def test_walks_check_the_final_heading(walk):
     assert tracker.goal_counted_at is None and not tracker.finish()
 
 
+def test_the_end_state_says_how_far_from_the_goal_an_upright_failure_stopped(walk):
+    """An episode that ends 0.3 m past the goal, still, records 0.3 m and no drop; one that
+    ends at the goal while moving records that it was not still."""
+    traj, robot = walk
+    assert SuccessTracker(robot, traj).end_state() is None
+    away = traj.q[-1].copy()
+    away[0] += 0.3
+    still = np.zeros_like(traj.v[-1])
+    end = _feed(SuccessTracker(robot, traj), [(traj.q[-1], still)] * 3 + [(away, still)] * 3).end_state()
+    at_goal = _feed(SuccessTracker(robot, traj), [(traj.q[-1], still)]).end_state()
+    assert end["goal_distance_m"] == pytest.approx(at_goal["goal_distance_m"] + 0.3, abs=0.02)
+    assert at_goal["goal_distance_m"] < 0.05 and end["still"] and abs(end["base_drop_m"]) < 0.02
+    assert end["heading_error_deg"] < 1.0
+    moving = still.copy()
+    moving[0] = 0.3
+    assert not _feed(SuccessTracker(robot, traj), [(traj.q[-1], moving)]).end_state()["still"]
+
+
 @pytest.mark.parametrize("velocity_index,value", [(0, 0.3), (4, 0.6), (10, 1.0)])
 def test_moving_robots_are_not_still(walk, velocity_index, value):
     """Base linear speed, angular speed, a joint speed: each alone stops the goal counting."""

@@ -124,6 +124,7 @@ class SuccessTracker:
         self.succeeded = False
         self.goal_counted_at: int | None = None  # first step the goal counted (met while still)
         self.holding_since: int | None = None  # start of the current hold, None when not holding
+        self._last_state: tuple[np.ndarray, np.ndarray] | None = None  # the last judged (q, v)
 
     # -- geometry ------------------------------------------------------------------------------
     def _ground(self, x: float, y: float) -> float:
@@ -188,6 +189,7 @@ class SuccessTracker:
         self.steps += 1
         if self.fell or self.succeeded:
             return self.succeeded
+        self._last_state = (q, v)
         base = q[:7].tolist()  # the free flyer's pose as floats, quicker to read than numpy's
         ground = self._ground(base[0], base[1])
         tilt = c.falls.tilt_deg(base)
@@ -219,6 +221,21 @@ class SuccessTracker:
         if not self.fell and self.holding_since is not None:
             self.succeeded = True
         return self.succeeded
+
+    def end_state(self) -> dict | None:
+        """Where the last judged state (at a fall, at success or at the time limit) left
+        the goal: the feet midpoint's distance to the goal [m], the heading error [deg],
+        whether it was still, and the base height below the start [m]. Says *why* an
+        upright episode failed (stopped short, overshot, turned wrong, never stood still);
+        None before the first update."""
+        if self._last_state is None:
+            return None
+        q, v = self._last_state
+        soles = self._soles(q)
+        return {"goal_distance_m": round(self._distance_to_goal(soles), 4),
+                "heading_error_deg": round(self._heading_error_deg(soles), 2),
+                "still": is_still(v, self.criteria),
+                "base_drop_m": round(self.start_z + self._ground(float(q[0]), float(q[1])) - float(q[2]), 4)}
 
     @property
     def soft_success(self) -> float | None:
