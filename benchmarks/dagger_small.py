@@ -89,6 +89,20 @@ def seed_rows(out: Path, label: str, dataset: Path | str, folder: Path) -> list[
     return lines + [row(f"**{label}, {len(seeds) + 1} seeds pooled**", dataset, pooled, "-")]
 
 
+def failure_sections(out: Path, numbers: list[int]) -> list[str]:
+    """Why each round's episodes failed (``wolfvla.reports.failures``), its seeds pooled."""
+    from wolfvla.reports.failures import failure_table
+
+    lines = []
+    for number in numbers:
+        folders = [out / "eval" / f"round-{number}", *sorted(out.glob(f"eval/round-{number}-seed*"))]
+        pooled = [r for folder in folders if (folder / "aggregate.csv").exists() for r in episodes(folder)]
+        if pooled:
+            lines += ["", f"Why round {number}'s episodes failed ({len(folders)} seed(s) pooled):", "",
+                      failure_table(pooled, FAMILIES)]
+    return lines
+
+
 def write_table(out: Path, policy: str, dataset: Path, rounds: list[dict], dart: Path | None, command: str) -> Path:
     lines = ["# DAgger with the OC expert on the `small` protocol", "",
              "Each round: the learner drives on every training plan (the expert acts instead with probability "
@@ -116,6 +130,7 @@ def write_table(out: Path, policy: str, dataset: Path, rounds: list[dict], dart:
             lines += seed_rows(out, f"round {record['round']}", record["dataset"], folder)
     if dart is not None and (out / "eval" / "dart" / "aggregate.csv").exists():
         lines.append(row("DART only, same plans (more of the same)", dart, episodes(out / "eval" / "dart"), "-"))
+    lines += failure_sections(out, [0, *[r["round"] for r in rounds]])
     collected = [f"round {r['round']}: {r['collected']['episodes']} episodes, {r['collected']['fell']} fell"
                  for r in rounds]
     lines += ["", "Collected per round: " + ("; ".join(collected) if collected else "-") + ".", "",

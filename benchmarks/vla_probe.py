@@ -221,7 +221,7 @@ def write_table(out: Path, rungs: list[str], states: list[str], seeds: list[int]
 
 
 NOTES = "<!-- notes: kept when the table is published again -->"
-RECORDS = ("episodes.jsonl", "protocol.json", "aggregate.csv", "summary.json")
+RECORDS = ("episodes.jsonl", "protocol.json", "aggregate.csv", "summary.json", "failures.md")
 TRAINING_RECORDS = ("wolfvla_train.json", "train_log.csv")
 
 

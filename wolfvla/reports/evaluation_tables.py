@@ -19,7 +19,9 @@ from wolfvla.reports.tables import table1, table_success
 
 def write_evaluation_tables(folder: Path | str) -> list[Path]:
     """``table1``, ``table2`` and ``table3`` (.md and .tex) from the folder's
-    ``aggregate.csv``, titled with the policy its ``summary.json`` names."""
+    ``aggregate.csv``, titled with the policy its ``summary.json`` names, and
+    ``failures.md`` (why the episodes failed, ``wolfvla.reports.failures``) from its
+    ``episodes.jsonl``."""
     folder = Path(folder)
     table = pd.read_csv(folder / "aggregate.csv")
     policy = json.loads((folder / "summary.json").read_text())["policy"]
@@ -32,6 +34,15 @@ def write_evaluation_tables(folder: Path | str) -> list[Path]:
         for suffix, text in ((".md", markdown), (".tex", latex)):
             write_text_atomically(folder / f"{name}{suffix}", text + "\n")
             written.append(folder / f"{name}{suffix}")
+    if (folder / "episodes.jsonl").exists():
+        from wolfvla.files import read_json_lines
+        from wolfvla.ocp.skills import SKILLS
+        from wolfvla.reports.failures import failure_table
+
+        text = f"# Why {policy}'s episodes failed\n\n" + failure_table(read_json_lines(folder / "episodes.jsonl"),
+                                                                        tuple(SKILLS))
+        write_text_atomically(folder / "failures.md", text + "\n")
+        written.append(folder / "failures.md")
     return written
 
 

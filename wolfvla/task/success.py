@@ -225,7 +225,8 @@ class SuccessTracker:
     def end_state(self) -> dict | None:
         """Where the last judged state (at a fall, at success or at the time limit) left
         the goal: the feet midpoint's distance to the goal [m], the heading error [deg],
-        whether it was still, and the base height below the start [m]. Says *why* an
+        whether it was still, the base height below the start [m] and whether it had
+        squatted deep enough (squat only; False elsewhere). Says *why* an
         upright episode failed (stopped short, overshot, turned wrong, never stood still);
         None before the first update."""
         if self._last_state is None:
@@ -235,7 +236,8 @@ class SuccessTracker:
         return {"goal_distance_m": round(self._distance_to_goal(soles), 4),
                 "heading_error_deg": round(self._heading_error_deg(soles), 2),
                 "still": is_still(v, self.criteria),
-                "base_drop_m": round(self.start_z + self._ground(float(q[0]), float(q[1])) - float(q[2]), 4)}
+                "base_drop_m": round(self.start_z + self._ground(float(q[0]), float(q[1])) - float(q[2]), 4),
+                "squatted": self.squatted}
 
     @property
     def soft_success(self) -> float | None:
