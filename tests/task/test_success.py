@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -94,6 +96,13 @@ def test_the_end_state_says_how_far_from_the_goal_an_upright_failure_stopped(wal
     moving = still.copy()
     moving[0] = 0.3
     assert not _feed(SuccessTracker(robot, traj), [(traj.q[-1], moving)]).end_state()["still"]
+
+
+def test_the_end_state_of_a_squat_says_it_squatted_in_plain_json(small_trajectories):
+    traj = small_trajectories["squat"]
+    end = _feed(SuccessTracker(scene_robot(traj)[0], traj), _reference_states(traj)).end_state()
+    assert end["squatted"] is True and abs(end["base_drop_m"]) < 0.03
+    json.dumps(end)  # an episode record's field: plain JSON values, no numpy scalars
 
 
 @pytest.mark.parametrize("velocity_index,value", [(0, 0.3), (4, 0.6), (10, 1.0)])

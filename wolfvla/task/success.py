@@ -237,7 +237,7 @@ class SuccessTracker:
                 "heading_error_deg": round(self._heading_error_deg(soles), 2),
                 "still": is_still(v, self.criteria),
                 "base_drop_m": round(self.start_z + self._ground(float(q[0]), float(q[1])) - float(q[2]), 4),
-                "squatted": self.squatted}
+                "squatted": bool(self.squatted)}
 
     @property
     def soft_success(self) -> float | None:
