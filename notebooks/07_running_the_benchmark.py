@@ -131,7 +131,20 @@ print("expert >= 98%:", results["expert"]["success"] >= 98.0, "| stand, zero <= 
 # policy's results (`aggregate.csv`); the reports turn them into the paper's tables.
 
 # %%
-for name in ("expert", "stand"):
+for name in ("expert", "stand", "zero"):
     write_evaluation_tables(out / name)
 display(Markdown((out / "expert" / "table1.md").read_text()))
 display(Markdown((out / "stand" / "table3.md").read_text()))
+
+# %% [markdown]
+# ## Why the episodes failed
+# A rate says how often, not what to fix. Every record keeps where its episode ended
+# against the goal (`end`: distance of the feet midpoint to it, heading error, still or
+# not, base height, squatted deep enough), and `failures.md` gives each failure its
+# first missed condition: a fall, or upright, too far, heading wrong, still moving, not
+# squatted deep, not back up, stairs not all climbed. The stand policy never leaves its
+# start; the zero policy falls.
+
+# %%
+display(Markdown((out / "stand" / "failures.md").read_text()))
+display(Markdown((out / "zero" / "failures.md").read_text()))
