@@ -92,7 +92,9 @@ def test_the_end_state_says_how_far_from_the_goal_an_upright_failure_stopped(wal
     at_goal = _feed(SuccessTracker(robot, traj), [(traj.q[-1], still)]).end_state()
     assert end["goal_distance_m"] == pytest.approx(at_goal["goal_distance_m"] + 0.3, abs=0.02)
     assert at_goal["goal_distance_m"] < 0.05 and end["still"] and abs(end["base_drop_m"]) < 0.02
-    assert end["heading_error_deg"] < 1.0
+    assert end["heading_error_deg"] < 1.0 and end["heading_offset_deg"] == pytest.approx(at_goal["heading_offset_deg"])
+    ahead, left = np.subtract(end["goal_offset_m"], at_goal["goal_offset_m"])  # the goal faces +x here
+    assert ahead == pytest.approx(0.3, abs=0.02) and abs(left) < 0.02
     moving = still.copy()
     moving[0] = 0.3
     assert not _feed(SuccessTracker(robot, traj), [(traj.q[-1], moving)]).end_state()["still"]

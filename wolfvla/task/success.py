@@ -153,16 +153,20 @@ class SuccessTracker:
         return all(x0 - 0.02 <= s.x <= x1 + 0.02 and abs(s.y - self._center_y) <= self._half_width
                    and abs(s.z - z) < tol for s in soles)
 
-    def _heading_error_deg(self, soles) -> float:
-        """How far the feet's heading (``heading_of_feet``) is from the goal's, wrapped
-        (``wrap_angle``), in degrees: the same formulas on floats, with math's functions
-        instead of numpy's (which may differ from them in the last bit)."""
+    def _heading_offset_deg(self, soles) -> float:
+        """The feet's heading (``heading_of_feet``) less the goal's, wrapped (``wrap_angle``),
+        in degrees: the same formulas on floats, with math's functions instead of numpy's
+        (which may differ from them in the last bit)."""
         left, right = soles
         yaw_left, yaw_right = math.atan2(left.r10, left.r00), math.atan2(right.r10, right.r00)
         yaw = math.atan2((math.sin(yaw_left) + math.sin(yaw_right)) / 2,
                          (math.cos(yaw_left) + math.cos(yaw_right)) / 2)
         error = yaw - self.goal_yaw
-        return abs(math.degrees(math.atan2(math.sin(error), math.cos(error))))
+        return math.degrees(math.atan2(math.sin(error), math.cos(error)))
+
+    def _heading_error_deg(self, soles) -> float:
+        """How far the feet's heading is from the goal's, in degrees."""
+        return abs(self._heading_offset_deg(soles))
 
     def _distance_to_goal(self, soles) -> float:
         """How far the feet midpoint is from the goal's [m]."""
@@ -224,8 +228,10 @@ class SuccessTracker:
 
     def end_state(self) -> dict | None:
         """Where the last judged state (at a fall, at success or at the time limit) left
-        the goal: the feet midpoint's distance to the goal [m], the heading error [deg],
-        whether it was still, the base height below the start [m] and whether it had
+        the goal: the feet midpoint's distance to the goal [m] and its offset from it in
+        the goal's heading frame (ahead, left: a negative first one stopped short of a
+        walk's goal), the heading error and the signed heading offset [deg], whether it
+        was still, the base height below the start [m] and whether it had
         squatted deep enough (squat only; False elsewhere). Says *why* an
         upright episode failed (stopped short, overshot, turned wrong, never stood still);
         None before the first update."""
@@ -233,8 +239,13 @@ class SuccessTracker:
             return None
         q, v = self._last_state
         soles = self._soles(q)
+        left, right = soles
+        dx, dy = (left.x + right.x) / 2 - self._goal_xy[0], (left.y + right.y) / 2 - self._goal_xy[1]
+        c, s = math.cos(self.goal_yaw), math.sin(self.goal_yaw)
+        heading = self._heading_offset_deg(soles)
         return {"goal_distance_m": round(self._distance_to_goal(soles), 4),
-                "heading_error_deg": round(self._heading_error_deg(soles), 2),
+                "goal_offset_m": [round(c * dx + s * dy, 4), round(-s * dx + c * dy, 4)],
+                "heading_error_deg": round(abs(heading), 2), "heading_offset_deg": round(heading, 2),
                 "still": is_still(v, self.criteria),
                 "base_drop_m": round(self.start_z + self._ground(float(q[0]), float(q[1])) - float(q[2]), 4),
                 "squatted": bool(self.squatted)}
