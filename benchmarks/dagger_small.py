@@ -4,8 +4,8 @@ per family than the one before, and better than more DART data of the same size?
 
     .venv/bin/python benchmarks/dagger_small.py --policy data/small/study/eval/clone/clone.pt \\
         --dataset data/small/dataset --out data/small/dagger-clone [--rounds 3] [--beta 0.3] \\
-        [--beta-decay 0.5] [--label-knot time|nearest] [--label-after-end] [--workers 2] \\
-        [--train-seeds 1 2] [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
+        [--beta-decay 0.5] [--label-knot time|nearest] [--label-after-end] [--time-limit-factor F] \\
+        [--workers 2] [--train-seeds 1 2] [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
 
 It runs ``wolfvla dagger`` (roll out, label, aggregate, retrain, validate) into
 ``OUT/rounds``, then examines the learner it started from (round 0) and every round's
@@ -151,6 +151,8 @@ def main() -> None:
     parser.add_argument("--label-knot", choices=["time", "nearest"], default="time")
     parser.add_argument("--label-after-end", action="store_true",
                         help="record the steps after the plan's end too (the runs before this option did)")
+    parser.add_argument("--time-limit-factor", default="1.0", metavar="F",
+                        help="DAgger episodes last F x the plan's steps + 1 s (the exam's: 1.5)")
     parser.add_argument("--max-phase-distance", default="0.1", metavar="M",
                         help="cut DAgger episodes farther than M m from the plan (inf: keep all; before it, all kept)")
     parser.add_argument("--workers", type=int, default=2)
@@ -178,6 +180,7 @@ def main() -> None:
                            "--rounds", str(args.rounds), "--beta", str(args.beta),
                            "--beta-decay", str(args.beta_decay), "--label-knot", args.label_knot,
                            *(["--label-after-end"] if args.label_after_end else []),
+                           "--time-limit-factor", args.time_limit_factor,
                            "--max-phase-distance", args.max_phase_distance, *PROTOCOL,
                            "--workers", str(args.workers), *resume), logs / "dagger.log")
     rounds = json.loads((rounds_dir / "rounds.json").read_text())["rounds"]

@@ -165,6 +165,24 @@ def test_the_steps_after_the_plans_end_run_but_are_recorded_only_when_asked(one_
     np.testing.assert_array_equal(plain.arrays["state"], after.arrays["state"][:traj.knots])
 
 
+def test_a_time_limit_factor_runs_the_episode_as_long_as_an_exam(one_squat):
+    """time_limit_factor 1.5 with extra_steps 33 lasts as the exam's episodes do
+    (``WolfVLAEnv.time_limit``); the frames past the plan's end still need label_after_end."""
+    from wolfvla.benchmark.policies import ZeroPolicy
+    from wolfvla.dagger.plans import read_plans
+    from wolfvla.dagger.rollout import dagger_episode
+    from wolfvla.dataset.references import load_reference
+    from wolfvla.scene.mjcf import build_robot
+
+    plan = read_plans(one_squat[0])[0]
+    traj = load_reference(one_squat[0], plan.row)
+    config = replace(ROUND, beta=1.0, extra_steps=33, time_limit_factor=1.5)
+    episode = dagger_episode(ZeroPolicy(), traj, build_robot(plan.task().scene), "squat", config, seed=11)
+    assert episode.episode.frames == int(1.5 * traj.knots) + 33 and episode.kept == traj.knots
+    with pytest.raises(ValueError, match="time_limit_factor"):
+        replace(ROUND, time_limit_factor=0.9)
+
+
 def test_beta_per_step_and_per_episode_draw_as_documented():
     from wolfvla.dagger.learner import MixedActor
 

@@ -260,6 +260,9 @@ def add_dagger(sub) -> None:
                         help="with --label-knot nearest: knots the expert's clock may move per step (default 5)")
     dagger.add_argument("--label-after-end", action="store_true",
                         help="also record the steps after the plan's end (the expert holding its last knot)")
+    dagger.add_argument("--time-limit-factor", type=float, default=1.0, metavar="F",
+                        help="episodes last F x the plan's steps + 1 s (default 1; the exam's 1.5 gives a learner "
+                             "that lags as long to arrive as the exam will)")
     dagger.add_argument("--max-phase-distance", type=float, default=0.1, metavar="M",
                         help="cut an episode at its first frame farther than M m from the plan (default 0.1; "
                              "inf keeps every frame)")
@@ -281,7 +284,8 @@ def _dagger_settings(args):
     dagger = DaggerConfig(rollouts_per_plan=args.rollouts_per_plan, beta=args.beta, beta_mode=args.beta_mode,
                           target_noise=args.noise, seed=args.seed, label_knot=args.label_knot,
                           label_window=args.label_window, label_after_end=args.label_after_end,
-                          max_phase_distance_m=args.max_phase_distance, start=NO_PERTURBATION if args.no_start_perturbation else StartPerturbation())
+                          time_limit_factor=args.time_limit_factor, max_phase_distance_m=args.max_phase_distance,
+                          start=NO_PERTURBATION if args.no_start_perturbation else StartPerturbation())
     rounds = RoundsConfig(rounds=args.rounds, beta_decay=args.beta_decay, retrain=args.retrain, preset=args.preset,
                           train_steps=args.train_steps, validation_episodes=args.validation_episodes,
                           validation_families=tuple(args.validation_families) if args.validation_families else None)

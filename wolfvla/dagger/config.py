@@ -47,6 +47,11 @@ class DaggerConfig:
         generation's rollouts do.
     extra_steps: control steps after the plan's end (the expert then holds its last
         knot): the episode runs on, so a learner that lags can still arrive or fall.
+    time_limit_factor: the episode runs ``int(time_limit_factor * knots) + extra_steps``
+        steps, as the exam's episodes do (``BenchmarkConfig.time_limit_factor``, 1.5 there):
+        1.0 (default) stops ``extra_steps`` after the plan's end, 1.5 gives a learner that
+        lags as long to arrive as the exam will. The steps past the plan's end are recorded
+        only with ``label_after_end``.
     label_after_end: record those steps' frames too (off by default). With time-index
         labels they all say "hold the last knot", however far the learner still is from
         it: on `small` their feedback reached five times the plan's in walk-forward, and
@@ -77,6 +82,7 @@ class DaggerConfig:
     target_noise: float = 0.0
     start: StartPerturbation = field(default_factory=StartPerturbation)
     extra_steps: int = 33
+    time_limit_factor: float = 1.0
     label_after_end: bool = False
     fall: FallCut = field(default_factory=FallCut)
     max_phase_distance_m: float = 0.1
@@ -101,5 +107,7 @@ class DaggerConfig:
                              f"{self.max_phase_distance_m}")
         if self.label_window < 0:
             raise ValueError("label_window must be >= 0")
+        if not self.time_limit_factor >= 1.0:
+            raise ValueError(f"time_limit_factor must be >= 1 (the plan's own length); got {self.time_limit_factor}")
         if self.target_noise < 0 or self.extra_steps < 0 or self.min_frames < 1:
             raise ValueError("target_noise and extra_steps must be >= 0, min_frames >= 1")

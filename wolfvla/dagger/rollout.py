@@ -81,6 +81,12 @@ def first_far_frame(state: np.ndarray, traj: Trajectory, knots: np.ndarray, limi
     return len(state)
 
 
+def after_end_steps(traj: Trajectory, config: DaggerConfig) -> int:
+    """Control steps run after the plan's end: the episode lasts
+    ``int(time_limit_factor * knots) + extra_steps`` steps, as an exam's does."""
+    return int(config.time_limit_factor * traj.knots) - traj.knots + config.extra_steps
+
+
 def dagger_episode(policy, traj: Trajectory, robot, instruction: str, config: DaggerConfig,
                    seed: int) -> DaggerEpisode:
     """Roll the learner out on the plan ``traj`` in ``robot``'s scene from a start drawn
@@ -92,7 +98,7 @@ def dagger_episode(policy, traj: Trajectory, robot, instruction: str, config: Da
     actor = MixedActor(policy, instruction, config.beta, config.beta_mode, derive_seed(seed, "beta"),
                        sampling_seed=seed)
     execution = ExecutionConfig(render=True, target_noise=config.target_noise,
-                                noise_seed=derive_seed(seed, "noise"), extra_steps=config.extra_steps)
+                                noise_seed=derive_seed(seed, "noise"), extra_steps=after_end_steps(traj, config))
     clock = None
     if config.label_knot == "nearest":
         from wolfvla.dagger.label_quality import PhaseClock
