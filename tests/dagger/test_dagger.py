@@ -183,6 +183,15 @@ def test_a_time_limit_factor_runs_the_episode_as_long_as_an_exam(one_squat):
         replace(ROUND, time_limit_factor=0.9)
 
 
+def test_with_phase_labels_the_plan_ends_where_the_clock_reaches_its_last_knot():
+    from wolfvla.dagger.rollout import plan_end_frame
+
+    assert plan_end_frame(None, 5) == 5  # time-index labels: the plan's own steps
+    assert plan_end_frame([0, 1, 2, 3, 4, 4, 4], 5) == 5  # on time
+    assert plan_end_frame([0, 0, 1, 1, 2, 3, 4, 4], 5) == 7  # lagging: its labels until it got there
+    assert plan_end_frame([0, 0, 1, 1, 2, 2], 5) == 6  # never got there: every frame
+
+
 def test_beta_per_step_and_per_episode_draw_as_documented():
     from wolfvla.dagger.learner import MixedActor
 

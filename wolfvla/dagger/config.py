@@ -68,7 +68,10 @@ class DaggerConfig:
     label_knot: the knot the expert labels a visited state from: ``time`` (default: the
         step's own, as generation's labels) or ``nearest`` (the knot nearest in phase,
         ``wolfvla.dagger.label_quality.PhaseClock``: the expert then keeps tracking from
-        there, acting too when beta draws it).
+        there, acting too when beta draws it); the plan then ends, for the frames kept,
+        at the first step labelled with its last knot (``rollout.plan_end_frame``), so a
+        learner that lags keeps its labels until it has done the motion (give it the time
+        with ``time_limit_factor``).
     label_window: with ``nearest``, how far (knots) the clock may move at one step.
     paraphrase_rate: share of the episodes' instructions paraphrased (as generate does).
     seed: the seed every start, draw and phrasing of the round derives from.

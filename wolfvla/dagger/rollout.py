@@ -1,7 +1,10 @@
 """One DAgger episode: the learner drives (the expert with probability beta), the expert
 labels every visited state, and a fall cuts the episode before it started, as does the
 first frame farther from the plan than ``DaggerConfig.max_phase_distance_m``; the frames
-after the plan's end are left out unless ``DaggerConfig.label_after_end``.
+after the plan's end are left out unless ``DaggerConfig.label_after_end``. The plan's end
+is the labels' end: its last step by time with time-index labels; with nearest-phase
+labels the first step whose label knot is the plan's last, so a learner that lags keeps
+its labels until it has done the motion (``plan_end_frame``).
 
 The episode runs through ``wolfvla.sim.execute`` with ``MixedActor`` as its actor, so the
 expert's label at a state is computed exactly as generation computes its demonstrations
@@ -29,7 +32,7 @@ class DaggerEpisode:
     """The kept frames (``episode`` cut before a fall) and what happened."""
 
     episode: Episode
-    kept: int  # frames kept (up to the plan's end, or all with label_after_end, when it did not fall)
+    kept: int  # frames kept (up to the plan's end, ``plan_end_frame``, or all with label_after_end)
     fell: bool
     fall_step: int | None
     expert_steps: list[bool]
@@ -81,6 +84,17 @@ def first_far_frame(state: np.ndarray, traj: Trajectory, knots: np.ndarray, limi
     return len(state)
 
 
+def plan_end_frame(label_knots: list[int] | None, knots: int) -> int:
+    """Frames up to and including the first labelled with the plan's last knot: ``knots``
+    with time-index labels (frame k is step k, the plan's steps 0..knots-1); with a phase
+    clock's labels (``label_knots``) one past the first frame at the last knot, or every
+    frame when the learner never got there."""
+    if label_knots is None:
+        return knots
+    at_end = np.flatnonzero(np.asarray(label_knots) >= knots - 1)
+    return int(at_end[0]) + 1 if at_end.size else len(label_knots)
+
+
 def after_end_steps(traj: Trajectory, config: DaggerConfig) -> int:
     """Control steps run after the plan's end: the episode lasts
     ``int(time_limit_factor * knots) + extra_steps`` steps, as an exam's does."""
@@ -115,7 +129,7 @@ def dagger_episode(policy, traj: Trajectory, robot, instruction: str, config: Da
 
         kept = fall_start(episode.state, traj, fall_step, config.fall, ground)
     if not config.label_after_end:
-        kept = min(kept, traj.knots)  # frame k is step k; the plan's steps are 0..knots-1
+        kept = min(kept, plan_end_frame(clock.knots if clock is not None else None, traj.knots))
     if np.isfinite(config.max_phase_distance_m):
         knots = np.array(clock.knots) if clock is not None else np.minimum(np.arange(episode.frames), traj.knots - 1)
         kept = min(kept, first_far_frame(episode.state[:kept], traj, knots[:kept], config.max_phase_distance_m))
