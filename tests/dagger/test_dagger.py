@@ -62,6 +62,7 @@ def test_a_round_writes_a_dataset_lerobot_opens_and_validate_accepts(one_squat, 
     assert table["rollout_index"].iloc[1] == 1000 and 0 < table["learner_share"].iloc[1] < 1
     info = json.loads((out / "meta" / "wolfvla_info.json").read_text())
     assert [r["round"] for r in info["dagger"]] == [1] and info["dagger"][0]["episodes"] == 1 == summary["episodes"]
+    assert set(summary["far_cut"]) == {"squat"} and set(summary["far_cut"]["squat"]) == {"episodes", "frames"}
     dataset = LeRobotDataset("wolfvla/one-squat", root=out)
     assert dataset.num_episodes == 2 and len(dataset) == int(table["frames"].sum())
     assert dataset[len(dataset) - 1]["observation.images.ego"].shape == (3, 224, 224)
@@ -257,6 +258,7 @@ def test_an_episode_is_cut_where_it_leaves_the_plan_by_more_than_the_limit(one_s
     every = dagger_episode(ZeroPolicy(), traj, robot, "squat", replace(config, max_phase_distance_m=float("inf")),
                            seed=11)
     assert kept.kept < 5 and every.kept == traj.knots
+    assert kept.far_cut_frames == traj.knots - kept.kept and every.far_cut_frames == 0  # counted for the round
     with pytest.raises(ValueError, match="max_phase_distance_m"):
         replace(config, max_phase_distance_m=0.0)
 

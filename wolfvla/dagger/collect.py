@@ -120,6 +120,18 @@ def collect(job: DaggerJob, out: Path | str, workers: int = 1, backend: str = "p
     return summary
 
 
+def far_cut_by_family(records: list[dict]) -> dict[str, dict[str, int]]:
+    """family -> episodes the far-from-the-plan cut shortened and the frames it removed:
+    where the learner leaves the plan for states no label can explain (slots staged before
+    this count was kept give 0)."""
+    counts: dict[str, dict[str, int]] = {}
+    for r in records:
+        family = counts.setdefault(r["family"], {"episodes": 0, "frames": 0})
+        family["episodes"] += r.get("far_cut_episodes", 0)
+        family["frames"] += r.get("far_cut_frames", 0)
+    return counts
+
+
 def round_summary(job: DaggerJob, records: list[dict]) -> dict:
     """What the round did (kept in ``wolfvla_info.json``'s ``dagger`` list)."""
     config = job.config
@@ -130,6 +142,7 @@ def round_summary(job: DaggerJob, records: list[dict]) -> dict:
         "episodes": sum(len(r["episodes"]) for r in records), "fell": sum(r["fell"] for r in records),
         "dropped_short": sum(r["dropped_short"] for r in records), "frames_min": config.min_frames,
         "frames": steps, "learner_share": round(sum(r["learner_steps"] for r in records) / max(steps, 1), 4),
+        "far_cut": far_cut_by_family(records),
         "resumed_slots": sum(1 for r in records if r.get("resumed")),
         "timing": {"rollout_s": round(sum(r["timing"]["rollout_s"] for r in records), 2)},
     }

@@ -38,6 +38,7 @@ class DaggerEpisode:
     expert_steps: list[bool]
     start: dict
     label_knots: list[int] | None = None  # the expert's knot at each step (None: the step's own)
+    far_cut_frames: int = 0  # frames the far-from-the-plan cut removed (max_phase_distance_m)
 
     @property
     def arrays(self) -> dict:
@@ -130,8 +131,9 @@ def dagger_episode(policy, traj: Trajectory, robot, instruction: str, config: Da
         kept = fall_start(episode.state, traj, fall_step, config.fall, ground)
     if not config.label_after_end:
         kept = min(kept, plan_end_frame(clock.knots if clock is not None else None, traj.knots))
+    before_far_cut = kept
     if np.isfinite(config.max_phase_distance_m):
         knots = np.array(clock.knots) if clock is not None else np.minimum(np.arange(episode.frames), traj.knots - 1)
         kept = min(kept, first_far_frame(episode.state[:kept], traj, knots[:kept], config.max_phase_distance_m))
     return DaggerEpisode(episode, kept, fall_step is not None, fall_step, actor.expert_steps, offsets,
-                         clock.knots if clock is not None else None)
+                         clock.knots if clock is not None else None, before_far_cut - kept)

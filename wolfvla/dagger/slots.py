@@ -68,7 +68,8 @@ def run_dagger_slot(job: DaggerJob, staging: Staging, plan) -> dict:
                "final_target_error_m": plan.row["expert_final_error_m"]}
     record = {"family": plan.family, "slot": plan.slot, "plan_id": plan.plan_id, "episodes": [], "fell": 0,
               "reference": str(reference_path(job.dataset, plan.row)),
-              "dropped_short": 0, "learner_steps": 0, "steps": 0, "timing": {"rollout_s": 0.0, "stage_s": 0.0}}
+              "dropped_short": 0, "learner_steps": 0, "steps": 0, "far_cut_episodes": 0, "far_cut_frames": 0,
+              "timing": {"rollout_s": 0.0, "stage_s": 0.0}}
     for r in range(config.rollouts_per_plan):
         index = rollout_index(config, r)
         seed = derive_seed(config.seed, "dagger", plan.plan_id, index)
@@ -79,6 +80,8 @@ def run_dagger_slot(job: DaggerJob, staging: Staging, plan) -> dict:
         record["fell"] += result.fell
         record["steps"] += result.kept
         record["learner_steps"] += round(result.learner_share * result.kept)
+        record["far_cut_episodes"] += result.far_cut_frames > 0
+        record["far_cut_frames"] += result.far_cut_frames
         if result.kept < config.min_frames:
             record["dropped_short"] += 1
             continue
