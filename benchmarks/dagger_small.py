@@ -95,8 +95,9 @@ def failure_sections(out: Path, numbers: list[int]) -> list[str]:
 
     lines = []
     for number in numbers:
-        folders = [out / "eval" / f"round-{number}", *sorted(out.glob(f"eval/round-{number}-seed*"))]
-        pooled = [r for folder in folders if (folder / "aggregate.csv").exists() for r in episodes(folder)]
+        folders = [f for f in (out / "eval" / f"round-{number}", *sorted(out.glob(f"eval/round-{number}-seed*")))
+                   if (f / "aggregate.csv").exists()]
+        pooled = [r for folder in folders for r in episodes(folder)]
         if pooled:
             lines += ["", f"Why round {number}'s episodes failed ({len(folders)} seed(s) pooled):", "",
                       failure_table(pooled, FAMILIES)]

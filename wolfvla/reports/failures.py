@@ -9,11 +9,10 @@ from __future__ import annotations
 from collections import Counter
 from statistics import median
 
-from wolfvla.task.success import SuccessCriteria
+from wolfvla.task.success import PLACE_GOALS, SuccessCriteria
 
 REASONS = ("fell", "far from the goal", "heading wrong", "still moving", "not squatted deep",
            "not back up", "stairs not all climbed", "goal not held", "no end state recorded")
-WALKS = ("walk_forward", "side_walk", "walk_around", "turn")
 
 
 def failure_reason(record: dict, criteria: SuccessCriteria = SuccessCriteria()) -> str | None:
@@ -27,7 +26,7 @@ def failure_reason(record: dict, criteria: SuccessCriteria = SuccessCriteria()) 
     if end is None:
         return "no end state recorded"
     family = record["family"]
-    if family in WALKS:
+    if family in PLACE_GOALS:
         if end["goal_distance_m"] >= criteria.position_tol_m:
             return "far from the goal"
         if end["heading_error_deg"] >= criteria.yaw_tol_deg:
@@ -45,16 +44,17 @@ def failure_reason(record: dict, criteria: SuccessCriteria = SuccessCriteria()) 
 def failure_table(records: list[dict], families: tuple[str, ...]) -> str:
     """Markdown: per family, the episodes, the successes and each reason's count; below it,
     the median distance to the goal of the walking families' upright failures."""
+    reasons_of = [(r, failure_reason(r)) for r in records]
     present = [f for f in families if any(r["family"] == f for r in records)]
-    counts = {f: Counter(failure_reason(r) for r in records if r["family"] == f) for f in present}
+    counts = {f: Counter(reason for r, reason in reasons_of if r["family"] == f) for f in present}
     reasons = [reason for reason in REASONS if any(c[reason] for c in counts.values())]
     lines = ["| family | n | success | " + " | ".join(reasons) + " |", "|---" * (3 + len(reasons)) + "|"]
     for family in present:
         c = counts[family]
         n = sum(c.values())
         lines.append(f"| {family} | {n} | {c[None]} | " + " | ".join(str(c[reason]) for reason in reasons) + " |")
-    distances = {f: [r["end"]["goal_distance_m"] for r in records if r["family"] == f and r.get("end")
-                           and failure_reason(r) not in (None, "fell")] for f in present if f in WALKS}
+    distances = {f: [r["end"]["goal_distance_m"] for r, reason in reasons_of if r["family"] == f and r.get("end")
+                     and reason not in (None, "fell")] for f in present if f in PLACE_GOALS}
     medians = [f"{f} {median(d):.2f} m (n={len(d)})" for f, d in distances.items() if d]
     if medians:
         lines += ["", "Upright failures, median distance of the feet midpoint to the goal at the end: "

@@ -38,6 +38,9 @@ from wolfvla.sim.falls import FallCriteria
 from wolfvla.trajectory import Trajectory
 
 
+PLACE_GOALS = ("walk_forward", "side_walk", "walk_around", "turn")  # a place and a heading to end at
+
+
 @dataclass(frozen=True)
 class SuccessCriteria:
     """Tolerances of the goals, of being still, and the dwell that makes success hold."""
@@ -177,7 +180,7 @@ class SuccessTracker:
     def _goal(self, q, soles) -> bool:
         """Is the family's goal met at this instant (tolerances only, not stillness)?"""
         c = self.criteria
-        if self.family in ("walk_forward", "side_walk", "walk_around", "turn"):
+        if self.family in PLACE_GOALS:
             return bool(self._heading_error_deg(soles) < c.yaw_tol_deg
                         and self._distance_to_goal(soles) < c.position_tol_m)
         if self.family == "squat":
