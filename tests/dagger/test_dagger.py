@@ -25,7 +25,7 @@ def learner(one_squat, tmp_path_factory):
     from wolfvla.policy.clone.modeling_clone import train_clone
 
     path = tmp_path_factory.mktemp("learner") / "clone.pt"
-    train_clone(one_squat[0], CloneConfig(width=32, depth=2, steps=30, batch=64), out=path)
+    train_clone(one_squat[0], CloneConfig(width=32, depth=2, steps=30, epochs=0, batch=64), out=path)
     return str(path)
 
 

@@ -178,7 +178,7 @@ def squat_dataset(tmp_path_factory):
     return root
 
 
-FAST = CloneConfig(width=128, depth=3, steps=300, batch=128)
+FAST = CloneConfig(width=128, depth=3, steps=300, epochs=0, batch=128)
 
 
 def episodes(root):
@@ -235,6 +235,50 @@ def test_train_clone_fits_its_training_actions(squat_dataset, trained):
     assert policy.meta["final_loss"] < 0.25  # MSE in units of the actions' std
 
 
+def test_clone_trains_the_more_of_its_steps_and_its_epochs(squat_dataset):
+    """A dataset that grows (DAgger rounds) gets proportionally more steps: a fixed count
+    underfit `small` (23% at 8000 steps, 69% at 24,000)."""
+    from wolfvla.policy.clone.modeling_clone import train_clone
+
+    config = CloneConfig(steps=10, epochs=2.0, batch=64)
+    assert config.steps_for(100) == 10 and config.steps_for(1000) == 32 and config.steps_for(320) == 10
+    assert replace(config, epochs=0).steps_for(10**6) == 10
+    frames = sum(len(s) for _, s, _, _ in episodes(squat_dataset))
+    policy = train_clone(squat_dataset, replace(config, epochs=5.0, width=16, depth=1))
+    assert policy.meta["steps"] == math.ceil(5 * frames / 64) > 10
+    for bad in ({"epochs": -1.0}, {"steps": 0}, {"batch": 0}):
+        with pytest.raises(ValueError):
+            CloneConfig(**bad)
+
+
+def test_clock_clone_reads_the_seconds_since_its_reset(squat_dataset, tmp_path):
+    """With ``clock`` the features end with the episode's elapsed time: frame k of every
+    episode in training, the k-th ``act`` since ``reset`` when it drives; a reset starts the
+    count again, so the same episode twice gives the same actions."""
+    from wolfvla.policy.clone.modeling_clone import ClonePolicy, load_pairs, train_clone
+
+    x, _, _ = load_pairs(squat_dataset, clock=True)
+    plain, _, _ = load_pairs(squat_dataset)
+    data = episodes(squat_dataset)
+    np.testing.assert_array_equal(x[:, :-1], plain)
+    first = len(data[0][1])
+    np.testing.assert_allclose(x[:first, -1], 0.03 * np.arange(first), atol=1e-6)
+    assert x[first, -1] == 0.0  # the next episode's clock starts again
+    policy = train_clone(squat_dataset, replace(FAST, clock=True), out=tmp_path / "clock.pt")
+    assert len(policy.stats["x_mean"]) == plain.shape[1] + 1
+    once, twice = act_all(policy, data[:1]), act_all(policy, data[:1])
+    np.testing.assert_array_equal(once, twice)
+    assert policy.steps == first
+    loaded = ClonePolicy.load(tmp_path / "clock.pt")
+    assert loaded.config.clock
+    np.testing.assert_array_equal(act_all(loaded, data[:1]), once)
+    instruction, state, _, _ = data[0]
+    late = ClonePolicy.load(tmp_path / "clock.pt")
+    late.reset({"state": state[0], "instruction": instruction})
+    late.steps = 50  # the same state, later in the episode, is another input
+    assert not np.array_equal(late.act({"state": state[0], "instruction": instruction}), once[0])
+
+
 def test_train_clone_nominal_only_uses_the_nominal_rollouts(squat_dataset):
     from wolfvla.policy.clone.modeling_clone import train_clone
 
@@ -282,6 +326,7 @@ def test_train_command_gives_the_clone_its_seed_and_steps_and_refuses_the_vla_fl
                      "--steps", "3", "--batch-size", "64", "--out", str(tmp_path / f"seed{seed}")]) == 0
     first, second = (ClonePolicy.load(tmp_path / f"seed{s}" / "clone.pt") for s in (0, 1))
     assert (first.config.seed, first.config.steps, first.config.batch) == (0, 3, 64) and second.config.seed == 1
+    assert first.meta["steps"] == 3 and first.config.epochs == 0  # --steps is exact, not a floor
     data = episodes(squat_dataset)
     assert not np.array_equal(act_all(first, data), act_all(second, data))
     assert main(["train", "--policy", "clone", "--dataset", str(squat_dataset), "--image", "off",

@@ -89,7 +89,7 @@ def _train_clone(args, preset, dataset, out, overrides: dict) -> int:
                   ("--instruction", args.instruction != "tagged"), ("--cache", args.cache), ("--resume", args.resume)],
                  "not settings of the clone (it trains in about a minute, on its own features: the base-frame "
                  "state and the goal parsed from the tags)")
-    chosen = {"seed": args.seed, **({"steps": args.steps} if args.steps else {}),
+    chosen = {"seed": args.seed, **({"steps": args.steps, "epochs": 0.0} if args.steps else {}),
               **({"batch": args.batch_size} if args.batch_size else {})}
     with reported_as_usage(TypeError, prefix="--set: "):
         config = replace(preset.clone, nominal_only=args.nominal_only, **{**chosen, **overrides})

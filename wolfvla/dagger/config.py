@@ -55,14 +55,16 @@ class DaggerConfig:
     label_after_end: record those steps' frames too (off by default). With time-index
         labels they all say "hold the last knot", however far the learner still is from
         it: on `small` their feedback reached five times the plan's in walk-forward, and
-        the clone retrained with them lost side-walk (`benchmarks/results/dagger/`).
+        the clone retrained with them lost side-walk (`benchmarks/results/dagger/`, an
+        8000-step clone).
     fall: where a fallen episode is cut (``FallCut``).
     max_phase_distance_m: an episode is also cut at its first frame farther than this from
         the plan at its label's knot (``label_quality.phase_distance``): there the labels
         come from a feedback law far from the states it was linearised about. 0.1 m is
         1.5 times the DART rollouts' 90th percentile (0.064 m on `small`); on `small` the
         frames it removed (under 1%) were what made round 2 collapse
-        (`benchmarks/results/dagger/`). ``inf`` keeps every frame.
+        (`benchmarks/results/dagger/`; measured with clones trained a fixed 8000 steps,
+        which underfit: `benchmarks/results/dagger/clone-epochs/`). ``inf`` keeps every frame.
     min_frames: shorter episodes (a cut early fall) are dropped, counted, not written
         (``wolfvla validate`` refuses episodes under 10 frames).
     label_knot: the knot the expert labels a visited state from: ``time`` (default: the

@@ -83,7 +83,7 @@ def retrain(policy: str, dataset: Path, out: Path, config: RoundsConfig, resume:
         if target.exists():
             return str(target)
         previous = ClonePolicy.load(policy)
-        clone = replace(previous.config, **({"steps": config.train_steps} if config.train_steps else {}))
+        clone = replace(previous.config, **({"steps": config.train_steps, "epochs": 0.0} if config.train_steps else {}))
         train_clone(dataset, clone, out=target, init=previous if config.retrain == "continue" else None)
         return str(target)
     if kind == "wolfvla":

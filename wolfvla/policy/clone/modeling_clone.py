@@ -22,6 +22,7 @@ from torch import nn
 
 from wolfvla.policy.clone.configuration_clone import CloneConfig
 from wolfvla.policy.clone.processor_clone import Goal, features
+from wolfvla.robot.rh5_constants import CONTROL_PERIOD_S
 
 
 class _MLP(nn.Module):
@@ -49,15 +50,21 @@ class ClonePolicy:
         self.config = config
         self.meta = meta
         self.goal = None
+        self.steps = 0  # control steps since reset: the clock feature (config.clock)
 
     def reset(self, observation):
         if len(observation["state"]) != 63:
             raise ValueError("the clone policy reads the full state (63: q, v with the free-flyer pose); "
                              f"got {len(observation['state'])} values (state mode 'proprio'?)")
         self.goal = Goal.from_instruction(observation["instruction"])
+        self.steps = 0
 
     def act(self, observation):
-        x = (features(observation["state"], self.goal) - self.stats["x_mean"]) / self.stats["x_std"]
+        x = features(observation["state"], self.goal)
+        if self.config.clock:
+            x = with_clock(x, np.array([self.steps]))
+        self.steps += 1
+        x = (x - self.stats["x_mean"]) / self.stats["x_std"]
         with torch.no_grad():
             y = self.net(torch.from_numpy(x)).numpy()[0]
         return y * self.stats["y_std"] + self.stats["y_mean"]
@@ -91,8 +98,15 @@ class ClonePolicy:
                              f"{lines[0] if lines else ''})") from None
 
 
-def load_pairs(dataset: Path | str, nominal_only: bool = False) -> tuple[np.ndarray, np.ndarray, pd.DataFrame]:
-    """(features, actions) of every frame of the dataset (of its nominal rollouts only)."""
+def with_clock(x: np.ndarray, steps: np.ndarray) -> np.ndarray:
+    """``x`` with the seconds since the episode's start (``steps`` control steps) appended."""
+    return np.column_stack([x, steps * CONTROL_PERIOD_S]).astype(np.float32)
+
+
+def load_pairs(dataset: Path | str, nominal_only: bool = False,
+               clock: bool = False) -> tuple[np.ndarray, np.ndarray, pd.DataFrame]:
+    """(features, actions) of every frame of the dataset (of its nominal rollouts only),
+    with the clock appended when ``clock`` (each episode's frame k is its k-th step)."""
     from wolfvla.dataset import schema
     from wolfvla.dataset.writer import read_episodes_table
 
@@ -106,7 +120,8 @@ def load_pairs(dataset: Path | str, nominal_only: bool = False) -> tuple[np.ndar
             continue
         part = frames[frames["episode_index"] == row["episode_index"]]
         goal = Goal.from_instruction(row["instruction"])
-        xs.append(features(np.stack(part[schema.STATE_KEY].to_numpy()), goal))
+        x = features(np.stack(part[schema.STATE_KEY].to_numpy()), goal)
+        xs.append(with_clock(x, np.arange(len(x))) if clock else x)
         ys.append(np.stack(part[schema.ACTION_KEY].to_numpy()).astype(np.float32))
     if not xs:
         raise ValueError(f"{root}: no episodes to clone from")
@@ -115,12 +130,13 @@ def load_pairs(dataset: Path | str, nominal_only: bool = False) -> tuple[np.ndar
 
 def train_clone(dataset: Path | str, config: CloneConfig = CloneConfig(), out: Path | str | None = None,
                 progress: bool = False, init: ClonePolicy | None = None) -> ClonePolicy:
-    """Regress the recorded actions on the features (MSE), on the CPU in about a minute.
+    """Regress the recorded actions on the features (MSE), on the CPU in minutes
+    (``CloneConfig.steps_for`` the dataset's frames: about 3 on `small`).
     ``init``: continue from that clone's weights and normaliser (a DAgger round that
     continues rather than starts over); its width and depth must be the config's."""
     from tqdm import tqdm
 
-    x, y, table = load_pairs(dataset, config.nominal_only)
+    x, y, table = load_pairs(dataset, config.nominal_only, config.clock)
     torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
     # a feature constant in training (one plan's goal height, an absent family's flag) keeps
@@ -136,10 +152,11 @@ def train_clone(dataset: Path | str, config: CloneConfig = CloneConfig(), out: P
         net.load_state_dict(init.net.state_dict())
     xn = torch.from_numpy((x - stats["x_mean"]) / stats["x_std"])
     yn = torch.from_numpy((y - stats["y_mean"]) / stats["y_std"])
+    steps = config.steps_for(len(x))
     optimiser = torch.optim.Adam(net.parameters(), lr=config.lr)
-    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, config.steps)
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, steps)
     losses = []
-    for _ in tqdm(range(config.steps), desc="cloning", disable=not progress, leave=False):
+    for _ in tqdm(range(steps), desc="cloning", disable=not progress, leave=False):
         batch = torch.from_numpy(rng.integers(0, len(xn), config.batch))
         loss = ((net(xn[batch]) - yn[batch]) ** 2).mean()
         optimiser.zero_grad()
@@ -149,7 +166,7 @@ def train_clone(dataset: Path | str, config: CloneConfig = CloneConfig(), out: P
         losses.append(loss.item())
     meta = {"dataset": str(dataset), "frames": int(len(x)), "episodes": int(len(table) if not config.nominal_only
                                                                           else (table["rollout"] == "nominal").sum()),
-            "final_loss": float(np.mean(losses[-100:]))}
+            "steps": steps, "final_loss": float(np.mean(losses[-100:]))}
     policy = ClonePolicy(net, stats, config, meta)
     if out is not None:
         policy.save(out)
