@@ -50,14 +50,25 @@ def fit_clone(dataset: Path, folder: Path, workers: int, log: Path) -> Path:
     return evaluated(["--policy", "clone"], dataset, folder, workers, log)
 
 
-def other_seed(dataset: Path, seed: int, folder: Path, workers: int, log: Path) -> Path:
-    """A clone trained on ``dataset`` with another seed (as the rounds train, otherwise) and
-    examined: the clone's success swings with its seed, so one seed per round cannot say
+def learner_settings(checkpoint: str) -> list[str]:
+    """``wolfvla train --set`` pairs that train a clone as the learner ``checkpoint`` was
+    trained (its size, length, clock), but for its seed; as the rounds retrain it."""
+    from dataclasses import asdict
+
+    from wolfvla.policy.clone.modeling_clone import ClonePolicy
+
+    config = asdict(ClonePolicy.load(checkpoint).config)
+    return [f"{key}={json.dumps(value)}" for key, value in config.items() if key not in ("seed", "nominal_only")]
+
+
+def other_seed(dataset: Path, seed: int, folder: Path, workers: int, log: Path, settings: list[str]) -> Path:
+    """A clone trained on ``dataset`` with another seed (as the rounds train, ``settings``)
+    and examined: the clone's success swings with its seed, so one seed per round cannot say
     whether the data helped."""
     checkpoint = folder / "train" / "clone.pt"
     if not checkpoint.exists():
         run_logged(wolfvla("train", "--policy", "clone", *PROTOCOL, "--dataset", str(dataset), "--seed", str(seed),
-                           "--out", str(folder / "train")), log)
+                           "--set", *settings, "--out", str(folder / "train")), log)
     return examine(str(checkpoint), dataset, folder, workers, log)
 
 
@@ -190,11 +201,12 @@ def main() -> None:
                 logs / f"round-{record['round']}.log")
     if args.train_seeds and not args.policy.endswith(".pt"):
         parser.error("--train-seeds retrains clones; the learner is not a clone.pt")
+    settings = learner_settings(args.policy) if args.train_seeds else []
     for seed in args.train_seeds:
         datasets = [(0, args.dataset)] + [(r["round"], Path(r["dataset"])) for r in rounds]
         for number, dataset in datasets:
             other_seed(dataset, seed, args.out / "eval" / f"round-{number}-seed{seed}", args.workers,
-                       logs / f"round-{number}-seed{seed}.log")
+                       logs / f"round-{number}-seed{seed}.log", settings)
     if args.dart is not None:
         fit_clone(args.dart, args.out / "eval" / "dart", args.workers, logs / "dart.log")
     table = write_table(args.out, args.policy, args.dataset, rounds, args.dart,

@@ -97,6 +97,17 @@ def outcomes(records: list[dict], family: str) -> dict[str, bool]:
     return {r["key"]: episode_score(r) == 1.0 for r in records if r["family"] == family}
 
 
+def paired_overall(records: list[dict], control: list[dict]) -> tuple[int, int]:
+    """(episodes only ``records`` won, episodes only ``control`` won) over all seven
+    families, paired on the same episodes."""
+    from wolfvla.intervals import paired_counts
+
+    every = {(f, k): v for f in FAMILIES for k, v in outcomes(records, f).items()}
+    every_control = {(f, k): v for f in FAMILIES for k, v in outcomes(control, f).items()}
+    _, mine, theirs = paired_counts(every, every_control)
+    return mine, theirs
+
+
 def paired_rows(label: str, records: list[dict], control: list[dict]) -> str:
     """Per family, against the control on the same episodes: the episodes only this run
     won / only the control won, and the exact McNemar p-value."""
@@ -106,9 +117,7 @@ def paired_rows(label: str, records: list[dict], control: list[dict]) -> str:
     for family in FAMILIES:
         _, mine, theirs = paired_counts(outcomes(records, family), outcomes(control, family))
         cells.append(f"+{mine} / -{theirs} (p={mcnemar_exact(mine, theirs):.2f})")
-    every = {(f, k): v for f in FAMILIES for k, v in outcomes(records, f).items()}
-    every_control = {(f, k): v for f in FAMILIES for k, v in outcomes(control, f).items()}
-    _, mine, theirs = paired_counts(every, every_control)
+    mine, theirs = paired_overall(records, control)
     return f"| {label} | " + " | ".join(cells) + f" | +{mine} / -{theirs} (p={mcnemar_exact(mine, theirs):.2f}) |"
 
 
