@@ -5,7 +5,7 @@ per family than the one before, and better than more DART data of the same size?
     .venv/bin/python benchmarks/dagger_small.py --policy data/small/study/eval/clone/clone.pt \\
         --dataset data/small/dataset --out data/small/dagger-clone [--rounds 3] [--beta 0.3] \\
         [--beta-decay 0.5] [--label-knot time|nearest] [--label-after-end] [--time-limit-factor F] \\
-        [--workers 2] [--train-seeds 1 2] [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
+        [--train-epochs E] [--workers 2] [--train-seeds 1 2] [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
 
 It runs ``wolfvla dagger`` (roll out, label, aggregate, retrain, validate) into
 ``OUT/rounds``, then examines the learner it started from (round 0) and every round's
@@ -50,15 +50,22 @@ def fit_clone(dataset: Path, folder: Path, workers: int, log: Path) -> Path:
     return evaluated(["--policy", "clone"], dataset, folder, workers, log)
 
 
-def learner_settings(checkpoint: str) -> list[str]:
+def learner_settings(checkpoint: str, epochs: float | None = None) -> list[str]:
     """``wolfvla train --set`` pairs that train a clone as the learner ``checkpoint`` was
-    trained (its size, length, clock), but for its seed; as the rounds retrain it."""
+    trained (its size, length, clock), but for its seed; as the rounds retrain it (with
+    ``epochs`` instead of its own when the rounds are given ``--train-epochs``)."""
     from dataclasses import asdict
 
     from wolfvla.policy.clone.modeling_clone import ClonePolicy
 
-    config = asdict(ClonePolicy.load(checkpoint).config)
+    config = asdict(ClonePolicy.load(checkpoint).config) | ({"epochs": epochs} if epochs else {})
     return [f"{key}={json.dumps(value)}" for key, value in config.items() if key not in ("seed", "nominal_only")]
+
+
+def learner_seed(checkpoint: str) -> int:
+    from wolfvla.policy.clone.modeling_clone import ClonePolicy
+
+    return ClonePolicy.load(checkpoint).config.seed
 
 
 def other_seed(dataset: Path, seed: int, folder: Path, workers: int, log: Path, settings: list[str]) -> Path:
@@ -167,6 +174,8 @@ def main() -> None:
                         help="DAgger episodes last F x the plan's steps + 1 s (the exam's: 1.5)")
     parser.add_argument("--max-phase-distance", default="0.1", metavar="M",
                         help="cut DAgger episodes farther than M m from the plan (inf: keep all; before it, all kept)")
+    parser.add_argument("--train-epochs", type=float, metavar="E",
+                        help="retrain the clones E passes over each dataset (default: as the learner was trained)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--train-seeds", nargs="*", type=int, default=[], metavar="S",
                         help="clones of other seeds trained on every round's dataset and examined (clone only)")
@@ -194,6 +203,7 @@ def main() -> None:
                            *(["--label-after-end"] if args.label_after_end else []),
                            "--time-limit-factor", args.time_limit_factor,
                            "--max-phase-distance", args.max_phase_distance, *PROTOCOL,
+                           *(["--train-epochs", str(args.train_epochs)] if args.train_epochs else []),
                            "--workers", str(args.workers), *resume), logs / "dagger.log")
     rounds = json.loads((rounds_dir / "rounds.json").read_text())["rounds"]
     for record in rounds:
@@ -201,13 +211,17 @@ def main() -> None:
                 logs / f"round-{record['round']}.log")
     if args.train_seeds and not args.policy.endswith(".pt"):
         parser.error("--train-seeds retrains clones; the learner is not a clone.pt")
-    settings = learner_settings(args.policy) if args.train_seeds else []
+    clone_learner = args.policy.endswith(".pt")
+    settings = learner_settings(args.policy, args.train_epochs) if clone_learner else []
     for seed in args.train_seeds:
         datasets = [(0, args.dataset)] + [(r["round"], Path(r["dataset"])) for r in rounds]
         for number, dataset in datasets:
             other_seed(dataset, seed, args.out / "eval" / f"round-{number}-seed{seed}", args.workers,
                        logs / f"round-{number}-seed{seed}.log", settings)
-    if args.dart is not None:
+    if args.dart is not None and clone_learner:  # trained as the learner was: its seed, size, length, clock
+        other_seed(args.dart, learner_seed(args.policy), args.out / "eval" / "dart", args.workers, logs / "dart.log",
+                   settings)
+    elif args.dart is not None:
         fit_clone(args.dart, args.out / "eval" / "dart", args.workers, logs / "dart.log")
     table = write_table(args.out, args.policy, args.dataset, rounds, args.dart,
                         "benchmarks/dagger_small.py " + " ".join(sys.argv[1:]))

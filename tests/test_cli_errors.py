@@ -370,6 +370,7 @@ def test_a_checkpoint_is_examined_under_the_observation_it_was_trained_on(tiny_v
     (["--rounds", "0"], "--rounds"), (["--beta", "1.5"], "beta"), (["--retrain", "none", "--rounds", "2"], "none"),
     (["--workers", "0"], "--workers"), (["--beta-decay", "2"], "--beta-decay"),
     (["--label-window", "-1"], "label_window"), (["--time-limit-factor", "0.5"], "time_limit_factor"),
+    (["--train-epochs", "0"], "--train-epochs"), (["--train-epochs", "5", "--train-steps", "9"], "--train-epochs"),
 ])
 def test_dagger_bad_input(tmp_path, capsys, extra, names):
     """One line, exit 2, nothing written (the learner is a built-in policy: nothing loads)."""

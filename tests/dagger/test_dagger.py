@@ -342,3 +342,26 @@ def test_dagger_coverage_places_the_nominal_rollout_on_its_plan(one_round, tmp_p
     held = episode_coverage(traj, state[[10, 10]], action[[10, 10]], np.array([traj.knots - 1, traj.knots + 3]))
     assert list(held["after_end"]) == [False, True]  # past the end the last knot is the one held
     assert held["phase_m"][0] == held["phase_m"][1] and held["feedback_rms"][0] == held["feedback_rms"][1]
+
+
+def test_a_clone_learner_is_retrained_as_asked(one_squat, learner, tmp_path):
+    """As it was trained by default; exactly --train-steps; or --train-epochs passes over the
+    aggregate with its own steps as the floor (an early learner collects, a full one learns)."""
+    import math
+
+    from wolfvla.policy.clone.modeling_clone import ClonePolicy
+    from wolfvla.studies.dagger import RoundsConfig, retrain
+
+    dataset = one_squat[0]
+    runs = {"same": RoundsConfig(), "steps": RoundsConfig(train_steps=7), "epochs": RoundsConfig(train_epochs=3.0)}
+    trained = {name: ClonePolicy.load(retrain(learner, dataset, tmp_path / name, config, resume=False))
+               for name, config in runs.items()}
+    frames = trained["same"].meta["frames"]
+    assert (trained["same"].config.epochs, trained["same"].meta["steps"]) == (0, 30)
+    assert (trained["steps"].config.epochs, trained["steps"].meta["steps"]) == (0, 7)
+    assert trained["epochs"].config.epochs == 3.0
+    assert trained["epochs"].meta["steps"] == max(30, math.ceil(3 * frames / 64))
+    with pytest.raises(ValueError, match="--train-epochs"):
+        RoundsConfig(train_epochs=3.0, train_steps=7)
+    with pytest.raises(ValueError, match="--train-epochs"):
+        RoundsConfig(train_epochs=0.0)

@@ -249,6 +249,8 @@ def add_dagger(sub) -> None:
     dagger.add_argument("--preset", default="tiny", choices=sorted(PRESETS),
                         help="training steps and the validation protocol")
     dagger.add_argument("--train-steps", type=int, help="optimiser steps (default: as the learner was trained)")
+    dagger.add_argument("--train-epochs", type=float,
+                        help="a clone learner's retraining: passes over the aggregate (default: as it was trained)")
     dagger.add_argument("--validation-episodes", type=int, help="rollouts per validation cell (default: preset's)")
     dagger.add_argument("--validation-families", nargs="+", metavar="FAMILY")
     dagger.add_argument("--no-start-perturbation", action="store_true", help="start on the plan's first knot")
@@ -287,7 +289,8 @@ def _dagger_settings(args):
                           time_limit_factor=args.time_limit_factor, max_phase_distance_m=args.max_phase_distance,
                           start=NO_PERTURBATION if args.no_start_perturbation else StartPerturbation())
     rounds = RoundsConfig(rounds=args.rounds, beta_decay=args.beta_decay, retrain=args.retrain, preset=args.preset,
-                          train_steps=args.train_steps, validation_episodes=args.validation_episodes,
+                          train_steps=args.train_steps, train_epochs=args.train_epochs,
+                          validation_episodes=args.validation_episodes,
                           validation_families=tuple(args.validation_families) if args.validation_families else None)
     if args.validation_episodes is not None and args.validation_episodes < 1:
         raise ValueError("--validation-episodes must be at least 1")
@@ -320,6 +323,8 @@ def cmd_dagger(args) -> int:
                 raise ValueError(f"--policy {args.policy}: {kind} cannot be retrained; use --retrain none")
             if kind in ("act", "diffusion") and rounds.retrain == "continue":
                 raise ValueError(f"--retrain continue: {kind} is trained by lerobot-train, which starts over")
+            if rounds.train_epochs is not None and kind != "clone":
+                raise ValueError(f"--train-epochs retrains a clone; {kind} trains in steps (--train-steps)")
         if not (out / "round-1" / "round.json").exists():
             check_round(DaggerJob(dagger, args.policy, args.dataset), out / "round-1" / "dataset", args.resume)
     records = run_rounds(args.policy, args.dataset, out, dagger, rounds, workers=args.workers, backend=args.backend,

@@ -33,7 +33,10 @@ class RoundsConfig:
     al.'s beta_i = p^(i-1) with p = beta_decay); retrain: scratch, continue (from the
     learner's weights) or none (one round of data only); preset: the training steps
     (``wolfvla.config``) and the validation protocol (``BENCHMARK_PRESETS``);
-    train_steps: optimiser steps instead of the preset's; validation_episodes and
+    train_steps: optimiser steps instead of the preset's; train_epochs: a clone learner's
+    retraining in passes over the aggregate instead of the learner's own (its steps stay
+    the floor, ``CloneConfig.steps_for``): an early, undertrained learner collects the
+    round, a fully trained one learns from it; validation_episodes and
     validation_families: a part of the preset's validation protocol."""
 
     rounds: int = 1
@@ -41,6 +44,7 @@ class RoundsConfig:
     retrain: str = "scratch"
     preset: str = "tiny"
     train_steps: int | None = None
+    train_epochs: float | None = None
     validation_episodes: int | None = None
     validation_families: tuple[str, ...] | None = None
 
@@ -55,6 +59,8 @@ class RoundsConfig:
             raise ValueError("--beta-decay must be within [0, 1]")
         if self.train_steps is not None and self.train_steps < 1:
             raise ValueError("--train-steps must be at least 1")
+        if self.train_epochs is not None and (self.train_epochs <= 0 or self.train_steps is not None):
+            raise ValueError("--train-epochs must be positive and not given with --train-steps (exact steps)")
 
 
 def learner_kind(policy: str) -> str:
@@ -83,7 +89,8 @@ def retrain(policy: str, dataset: Path, out: Path, config: RoundsConfig, resume:
         if target.exists():
             return str(target)
         previous = ClonePolicy.load(policy)
-        clone = replace(previous.config, **({"steps": config.train_steps, "epochs": 0.0} if config.train_steps else {}))
+        clone = replace(previous.config, **({"steps": config.train_steps, "epochs": 0.0} if config.train_steps else {}),
+                        **({"epochs": config.train_epochs} if config.train_epochs else {}))
         train_clone(dataset, clone, out=target, init=previous if config.retrain == "continue" else None)
         return str(target)
     if kind == "wolfvla":
