@@ -4,6 +4,7 @@ closed loop in MuJoCo, per family with 95% Wilson intervals.
 
     .venv/bin/python benchmarks/vla_small.py --dataset data/small/dataset --out data/small/study \\
         [--seeds 0 1] [--states full proprio] [--jobs 2] [--records benchmarks/results/small]
+    .venv/bin/python benchmarks/vla_small.py --from-records benchmarks/results/small
 
 ``--out`` is laid out as a preset's results folder (``wolfvla.results_layout``):
 ``eval/expert``, ``eval/clone``, ``eval/wolfvla/seed<S>`` (each seed's run and its
@@ -12,7 +13,9 @@ resumes (each training from its last checkpoint, each evaluation from its
 ``episodes.jsonl``), so a run cut short continues where it stopped. ``--records`` copies
 the table, every evaluation's records (no checkpoints) and the dataset's episode table
 into the repository in the same layout, so that ``wolfvla paper --results RECORDS``
-regenerates the tables from them alone.
+regenerates the tables from them alone. ``--from-records DIR`` rewrites ``DIR/vla_small.md``
+from the records there (its notes kept), with no ``data/``: after a run's records are
+replaced, e.g. a retrained clone's.
 """
 
 from __future__ import annotations
@@ -131,7 +134,7 @@ def write_table(out: Path, command: str) -> Path:
              "the seven families and over the paper's four (WF, WA, SU, SUD).", "",
              "| policy | episodes | " + " | ".join(FAMILIES) + " | avg 7 | avg paper 4 | fell |",
              "|---|---:|" + "---|" * len(FAMILIES) + "---:|---:|---:|"]
-    for policy in ("expert", "clone"):
+    for policy in ("expert", "clone", "clone-8k"):  # clone-8k: trained a fixed 8000 steps, the old default
         if (out / "eval" / policy / "aggregate.csv").exists():
             lines.append(table_rows(policy, episodes(out / "eval" / policy)))
     for run in ("wolfvla", "wolfvla-proprio"):
@@ -183,16 +186,37 @@ def publish(out: Path, records: Path, dataset: Path) -> None:
     shutil.copy(dataset / "meta" / "wolfvla_episodes.parquet", meta / "wolfvla_episodes.parquet")
 
 
+def rewrite_from_records(records: Path, command: str) -> Path:
+    """``records/vla_small.md`` written again from ``records/eval``, its notes kept."""
+    from vla_probe import NOTES
+
+    target = records / "vla_small.md"
+    notes = target.read_text().partition(NOTES)[2] if target.exists() else ""
+    write_table(records, command)
+    target.write_text(target.read_text() + (f"\n{NOTES}{notes}" if notes else ""))
+    print(target.read_text())
+    return target
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--dataset", required=True, type=Path)
-    parser.add_argument("--out", required=True, type=Path)
+    parser.add_argument("--dataset", type=Path)
+    parser.add_argument("--out", type=Path)
+    parser.add_argument("--from-records", type=Path, metavar="DIR",
+                        help="only rewrite DIR/vla_small.md from the records in DIR (no data/)")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
     parser.add_argument("--states", nargs="+", default=["full"], choices=["full", "proprio"])
     parser.add_argument("--steps", type=int, help="optimiser steps of each WOLF-VLA run (default: the preset's)")
     parser.add_argument("--jobs", type=int, default=2, help="runs trained and evaluated at once (1 core each)")
     parser.add_argument("--records", type=Path, metavar="DIR", help="copy the table and the records here")
     args = parser.parse_args()
+    if args.from_records is not None:
+        if not (args.from_records / "eval").is_dir():
+            parser.error(f"--from-records {args.from_records}: no eval/ folder of records")
+        rewrite_from_records(args.from_records, "benchmarks/vla_small.py " + " ".join(sys.argv[1:]))
+        return
+    if args.dataset is None or args.out is None:
+        parser.error("--dataset and --out are required (or --from-records DIR)")
     if args.jobs < 1 or (args.steps is not None and args.steps < 1):
         parser.error("--jobs and --steps must be at least 1")
     if not (args.dataset / "meta" / "info.json").exists():
