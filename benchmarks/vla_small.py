@@ -3,12 +3,16 @@ OC expert and the paper's Table I: the 210-episode `small` protocol (unseen refe
 closed loop in MuJoCo, per family with 95% Wilson intervals.
 
     .venv/bin/python benchmarks/vla_small.py --dataset data/small/dataset --out data/small/study \\
-        [--seeds 0 1] [--states full proprio] [--jobs 2] [--records benchmarks/results/small]
+        [--seeds 0 1] [--states full proprio] [--rungs wolfvla clone_features ...] [--steps N] [--jobs 2] \\
+        [--records benchmarks/results/small]
     .venv/bin/python benchmarks/vla_small.py --from-records benchmarks/results/small
 
 ``--out`` is laid out as a preset's results folder (``wolfvla.results_layout``):
 ``eval/expert``, ``eval/clone``, ``eval/wolfvla/seed<S>`` (each seed's run and its
-evaluation; ``eval/wolfvla`` pools the seeds) and ``eval/wolfvla-proprio``. Every piece
+evaluation; ``eval/wolfvla`` pools the seeds) and ``eval/wolfvla-proprio``; ``--rungs`` other than the
+default (``vla_probe.RUNGS``, e.g. ``clone_features``, the control: the clone's features
+through the same head) train and are examined into ``ladder/<rung>[-proprio]/seed<S>``,
+each row of the table paired against the clone as the default's are. Every piece
 resumes (each training from its last checkpoint, each evaluation from its
 ``episodes.jsonl``), so a run cut short continues where it stopped. ``--records`` copies
 the table, every evaluation's records (no checkpoints) and the dataset's episode table
@@ -29,7 +33,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from vla_probe import commit, publish_records, report, run_logged, trained, wolfvla  # noqa: E402
+from vla_probe import RUNGS, commit, publish_records, report, resolved, run_logged, trained, wolfvla  # noqa: E402
 
 PROTOCOL = ("--preset", "small")
 FAMILIES = ("walk_forward", "side_walk", "turn", "walk_around", "stairs_up", "stairs_up_down", "squat")
@@ -49,20 +53,30 @@ def reference(out: Path, dataset: Path, policy: str, workers: int = 1) -> Path:
     return evaluated(["--policy", policy], dataset, out / "eval" / policy, workers, out / "logs" / f"{policy}.log")
 
 
-def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None) -> Path:
-    """Train (or resume) and evaluate the default WOLF-VLA, image on, tagged instructions."""
-    folder = out / "eval" / run_name(state) / f"seed{seed}"
+def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None, rung: str = "wolfvla") -> Path:
+    """Train (or resume) and evaluate WOLF-VLA: the default (image on, tagged instructions)
+    or a rung of the probe's ladder (``vla_probe.RUNGS``: its settings, its image switch)."""
+    folder = run_folder(out, rung, state) / f"seed{seed}"
     train = folder / "train"
     step_args = ["--steps", str(steps)] if steps else []
+    config, image = resolved(rung)
+    settings = [f"{k}={json.dumps(v) if isinstance(v, bool) else v}" for k, v in config.items()]
     if not trained(train, steps or 25_000):
         run_logged(wolfvla("train", "--policy", "wolfvla", *PROTOCOL, "--dataset", str(dataset), "--out", str(train),
-                           "--seed", str(seed), "--image", "on", "--state", state, "--cache", str(out / "cache"),
-                           "--resume", *step_args), folder / "log.txt")
+                           "--seed", str(seed), "--image", "on" if image else "off", "--state", state,
+                           "--cache", str(out / "cache"), "--resume", *step_args,
+                           *(["--set", *settings] if settings else [])), folder / "log.txt")
     return evaluated(["--policy", str(train)], dataset, folder, 1, folder / "log.txt")
 
 
-def run_name(state: str) -> str:
-    return "wolfvla" if state == "full" else f"wolfvla-{state}"
+def run_name(state: str, rung: str = "wolfvla") -> str:
+    return rung if state == "full" else f"{rung}-{state}"
+
+
+def run_folder(out: Path, rung: str, state: str) -> Path:
+    """``eval/wolfvla[-proprio]`` for the default (the paper's tables read it); the other
+    rungs under ``ladder/`` (diagnostics: the paper's tables do not list them)."""
+    return out / ("eval" if rung == "wolfvla" else "ladder") / run_name(state, rung)
 
 
 def episodes(folder: Path) -> list[dict]:
@@ -137,21 +151,19 @@ def write_table(out: Path, command: str) -> Path:
     for policy in ("expert", "clone", "clone-8k"):  # clone-8k: trained a fixed 8000 steps, the old default
         if (out / "eval" / policy / "aggregate.csv").exists():
             lines.append(table_rows(policy, episodes(out / "eval" / policy)))
-    for run in ("wolfvla", "wolfvla-proprio"):
-        folders = sorted(p.parent for p in (out / "eval" / run).glob("seed*/aggregate.csv"))
+    for label, folders in vla_runs(out):
         for folder in folders:
-            lines.append(table_rows(f"{run} {folder.name}", episodes(folder)))
+            lines.append(table_rows(f"{label} {folder.name}", episodes(folder)))
         if len(folders) > 1:
-            lines.append(table_rows(f"**{run}, seeds pooled**", [r for f in folders for r in episodes(f)]))
+            lines.append(table_rows(f"**{label}, seeds pooled**", [r for f in folders for r in episodes(f)]))
     paper = {f: sum(TABLE_I_GROOT[f].values()) / len(TABLE_I_GROOT[f]) for f in TABLE_I_GROOT}
     lines.append("| GR00T-N1 (published, Table I; paper protocol, 20 per cell) | 480 | " +
                  " | ".join(f"{paper[f]:.1f}" if f in paper else "-" for f in FAMILIES) +
                  f" | - | {TABLE_I_GROOT_AVERAGE:.1f} | - |")
     if (out / "eval" / "clone" / "aggregate.csv").exists():
         control = episodes(out / "eval" / "clone")
-        paired = [paired_rows(f"{run} {folder.name}", episodes(folder), control)
-                  for run in ("wolfvla", "wolfvla-proprio")
-                  for folder in sorted(p.parent for p in (out / "eval" / run).glob("seed*/aggregate.csv"))]
+        paired = [paired_rows(f"{label} {folder.name}", episodes(folder), control)
+                  for label, folders in vla_runs(out) for folder in folders]
         if paired:
             lines += ["", "Paired against the clone on the same episodes: +episodes only the run succeeded in / "
                           "-episodes only the clone did, and the exact McNemar p-value (two-sided; below 0.05 "
@@ -163,6 +175,20 @@ def write_table(out: Path, command: str) -> Path:
     path = out / "vla_small.md"
     path.write_text("\n".join(lines) + "\n")
     return path
+
+
+def vla_runs(out: Path) -> list[tuple[str, list[Path]]]:
+    """(label, its evaluated seed folders) of the default and of every ladder rung run, in
+    the ladder's order; a rung is labelled ``ladder: <rung>[-proprio]``."""
+    found = []
+    for rung in ["wolfvla", *[r for r in RUNGS if r != "wolfvla"]]:
+        for state in ("full", "proprio"):
+            folder = run_folder(out, rung, state)
+            seeds = sorted(p.parent for p in folder.glob("seed*/aggregate.csv"))
+            if seeds:
+                found.append((run_name(state, rung) if rung == "wolfvla" else f"ladder: {run_name(state, rung)}",
+                              seeds))
+    return found
 
 
 def pool(out: Path, states: list[str]) -> None:
@@ -179,7 +205,8 @@ def publish(out: Path, records: Path, dataset: Path) -> None:
     and the dataset's episode table (its statistics) into ``records``."""
     import shutil
 
-    runs = sorted(out.glob("eval/*/aggregate.csv")) + sorted(out.glob("eval/*/seed*/aggregate.csv"))
+    runs = (sorted(out.glob("eval/*/aggregate.csv")) + sorted(out.glob("eval/*/seed*/aggregate.csv")) +
+            sorted(out.glob("ladder/*/seed*/aggregate.csv")))
     publish_records(out / "vla_small.md", [p.parent for p in runs], out, records)
     meta = records / "dataset" / "meta"
     meta.mkdir(parents=True, exist_ok=True)
@@ -206,6 +233,9 @@ def main() -> None:
                         help="only rewrite DIR/vla_small.md from the records in DIR (no data/)")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1])
     parser.add_argument("--states", nargs="+", default=["full"], choices=["full", "proprio"])
+    parser.add_argument("--rungs", nargs="+", default=["wolfvla"], choices=list(RUNGS), metavar="NAME",
+                        help="the default (wolfvla) and/or rungs of the probe's ladder, e.g. clone_features (the "
+                             "control: the clone's features through the same head); rungs go under OUT/ladder")
     parser.add_argument("--steps", type=int, help="optimiser steps of each WOLF-VLA run (default: the preset's)")
     parser.add_argument("--jobs", type=int, default=2, help="runs trained and evaluated at once (1 core each)")
     parser.add_argument("--records", type=Path, metavar="DIR", help="copy the table and the records here")
@@ -229,8 +259,8 @@ def main() -> None:
     reference(args.out, args.dataset, "expert", workers=2)  # solves and caches every reference once
     with ThreadPoolExecutor(args.jobs) as runs:
         futures = [runs.submit(reference, args.out, args.dataset, "clone")]
-        futures += [runs.submit(vla, args.out, args.dataset, state, seed, args.steps)
-                    for state in args.states for seed in args.seeds]
+        futures += [runs.submit(vla, args.out, args.dataset, state, seed, args.steps, rung)
+                    for rung in args.rungs for state in args.states for seed in args.seeds]
         for future in futures:
             print(f"done: {future.result()}", file=sys.stderr)
     pool(args.out, args.states)
