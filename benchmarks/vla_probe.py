@@ -81,6 +81,9 @@ RUNGS = {r.name: r for r in [
     Rung("vl_variational_resampled", "vl_variational", {"instruction_resampling": True},
          why="the variational summary with resampled instructions"),
     Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
+    Rung("wolfvla_free_nats", "wolfvla", {"vl_free_nats": 2.0},
+         why="the defaults with the summary's first 2 nats free (the family is ln 7 = 1.95; a plan of small ln 140 = "
+             "4.9): on small the priced summary collapsed to 0 nats"),
     Rung("wolfvla_fourier_numbers", "wolfvla", {"numeric_tag_frequencies": 8},
          why="the defaults with 8 Fourier frequencies of the tags' numbers beside them (the defaults until "
              "2026-12-21)"),

@@ -103,6 +103,26 @@ def test_variational_summary_samples_in_training_and_pays_for_its_nats():
     free, _ = policy(batch)
     assert loss.item() == pytest.approx(free.item() + 0.5 * info["vl_nats"], rel=1e-5)
     assert info["vl_nats"] > 0
+    # free nats: below them the nats cost a constant (no gradient), above them each one costs
+    policy.config.vl_information_cost = 0.5
+    for free_nats, priced in ((info["vl_nats"] + 1.0, info["vl_nats"] + 1.0), (info["vl_nats"] / 2, info["vl_nats"])):
+        policy.config.vl_free_nats = free_nats
+        torch.manual_seed(1)
+        loss, _ = policy(batch)
+        assert loss.item() == pytest.approx(free.item() + 0.5 * priced, rel=1e-5)
+    policy.config.vl_free_nats = info["vl_nats"] + 1.0
+    policy.zero_grad()
+    torch.manual_seed(1)
+    policy(batch)[0].backward()
+    with_free = [p.grad.clone() for p in policy.summary.parameters() if p.grad is not None]
+    policy.config.vl_information_cost, policy.config.vl_free_nats = 0.0, 0.0
+    policy.zero_grad()
+    torch.manual_seed(1)
+    policy(batch)[0].backward()
+    unpriced = [p.grad for p in policy.summary.parameters() if p.grad is not None]
+    assert all(torch.allclose(a, b) for a, b in zip(with_free, unpriced))  # under the free nats, no pressure
+    with pytest.raises(ValueError, match="vl_free_nats"):
+        small_config(vl_path="variational", vl_free_nats=-1.0)
 
 
 def test_resampling_draws_phrasings_of_its_own_plan_only():

@@ -84,6 +84,12 @@ class WolfVLAConfig(PreTrainedConfig):
     only what lowers the loss by more than that, e.g. the family, and not the few nats
     that would name one of 20 training episodes; the head is trained under the noise
     that stands for "no information", so an unseen scene's summary cannot throw it).
+    ``vl_free_nats`` (variational): the batch's mean nats are priced only above this many
+    (``max(free, KL)``, the "free nats" of Hafner et al.'s Dreamer; Kingma et al. 2016's
+    free bits): on `small` the priced summary collapsed to 5e-5 nats within 2000 steps in
+    both seeds (``benchmarks/results/small/eval/wolfvla/seed*/train_log.csv``), so the head
+    never learnt the family from the words; ln 7 = 1.95 nats names one of the seven
+    families, ln 140 = 4.9 one of the 140 training plans. 0 (the default) prices every nat.
     ``task`` (vision, language and the tags' numbers only as an estimate of how far the
     task still is: the goal's offset in the base frame and the heading error, four values
     regressed on what the full state says in training, ``task_width`` wide, ``task_steps``
@@ -129,6 +135,7 @@ class WolfVLAConfig(PreTrainedConfig):
     vl_gate_penalty: float = 1e-3
     vl_warmup_fraction: float = 0.5
     vl_information_cost: float = 0.03
+    vl_free_nats: float = 0.0
     task_width: int = 256
     task_folds: int = 5
     task_steps: int = 1500
@@ -186,8 +193,9 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError("need vl_width >= 1, 0 <= vl_dropout < 1 and 0 <= vl_warmup_fraction < 1")
         if self.task_width < 1 or self.task_folds < 2 or self.task_steps < 1:
             raise ValueError("need task_width >= 1, task_folds >= 2 and task_steps >= 1")
-        if self.vl_information_cost < 0:
-            raise ValueError(f"vl_information_cost must be >= 0, got {self.vl_information_cost}")
+        if self.vl_information_cost < 0 or self.vl_free_nats < 0:
+            raise ValueError(f"vl_information_cost and vl_free_nats must be >= 0, got {self.vl_information_cost} "
+                             f"and {self.vl_free_nats}")
         if self.mlp_width < 1 or self.mlp_layers < 1 or self.instruction_phrasings < 1 or self.vision_augmentation < 0:
             raise ValueError("need mlp_width, mlp_layers and instruction_phrasings >= 1, vision_augmentation >= 0")
         if self.head not in HEADS:

@@ -201,7 +201,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
             info["gate"] = gates.abs().max().item()
         if self.config.expert == "mlp" and context[1] is not None:
             nats = context[1].mean()
-            loss = loss + self.config.vl_information_cost * nats
+            loss = loss + self.config.vl_information_cost * nats.clamp(min=self.config.vl_free_nats)
             info["vl_nats"] = nats.item()
         return loss, info
 
