@@ -29,6 +29,10 @@ RUNS = [  # (folder, who collected and how, how the clones were trained, the lea
     ("clone-e40-beta0", "40-epoch clone, beta 0 (the learner alone)", "40 epochs", False),
     ("clone-early", "8000-step clone (the defaults)", "40 epochs", True),
 ]
+EXTRA = [  # (run folder, its seed folders' pattern, round, label, who collected, how the clones were trained)
+    ("clone-early", "clock/seed*", 1, "clone-early, clock", "8000-step clone (the defaults)",
+     "40 epochs, with the clock (seconds since reset)"),
+]
 TARGET = 60.0  # every family, the clone's target in issue 20; and 70 on the average
 
 
@@ -41,14 +45,14 @@ def rounds(folder: Path) -> list[tuple[int, list[Path]]]:
     return sorted(found.items())
 
 
-def row(run: str, who: str, trained: str, number: int | str, seeds: list[Path]) -> str:
+def row(run: str, who: str, trained: str, number: int | str, seeds: list[Path], label: str | None = None) -> str:
     records = [r for folder in seeds for r in episodes(folder)]
     rates = family_rates(records)
     cells = [rate_with_interval(k, n) for k, n in rates.values()]
     mean = average(rates, FAMILIES)
     every = all(100 * k / n >= TARGET for k, n in rates.values() if n)
     met = "**yes**" if every and float(mean) >= 70 else "no"
-    return (f"| [{run}](dagger/{run}/dagger.md) | {who} | {trained} | {number} | {len(seeds)} | {len(records)} | "
+    return (f"| [{label or run}](dagger/{run}/dagger.md) | {who} | {trained} | {number} | {len(seeds)} | {len(records)} | "
             + " | ".join(cells) + f" | {mean} | {average(rates, PAPER_FAMILIES)} | "
             f"{sum(bool(r['fell']) for r in records)} | {met} |")
 
@@ -75,6 +79,10 @@ def main() -> None:
                 number, seeds = "0, the other seeds", seeds[1:]
             lines.append(row(run, who, trained, number, seeds))
             who = trained = "\""
+    for run, pattern, number, label, who, trained in EXTRA:
+        seeds = sorted(p.parent for p in (HERE / run).glob(f"{pattern}/episodes.jsonl"))
+        if seeds:
+            lines.append(row(run, who, trained, number, seeds, label))
     lines += ["", f"Made by `benchmarks/results/dagger/index.py` at commit {commit()}, from the records alone."]
     notes = PAGE.read_text().partition(NOTES)[2] if PAGE.exists() else ""
     PAGE.write_text("\n".join(lines) + "\n" + (f"\n{NOTES}{notes}" if notes else ""))
