@@ -4,7 +4,7 @@ closed loop in MuJoCo, per family with 95% Wilson intervals.
 
     .venv/bin/python benchmarks/vla_small.py --dataset data/small/dataset --out data/small/study \\
         [--seeds 0 1] [--states full proprio] [--rungs wolfvla clone_features ...] [--steps N] [--jobs 2] \\
-        [--records benchmarks/results/small]
+        [--records benchmarks/results/small] [--train-only]
     .venv/bin/python benchmarks/vla_small.py --from-records benchmarks/results/small
 
 ``--out`` is laid out as a preset's results folder (``wolfvla.results_layout``):
@@ -19,7 +19,8 @@ the table, every evaluation's records (no checkpoints) and the dataset's episode
 into the repository in the same layout, so that ``wolfvla paper --results RECORDS``
 regenerates the tables from them alone. ``--from-records DIR`` rewrites ``DIR/vla_small.md``
 from the records there (its notes kept), with no ``data/``: after a run's records are
-replaced, e.g. a retrained clone's.
+replaced, e.g. a retrained clone's. ``--train-only`` builds the cache and trains the runs
+(resuming each), examining nothing: the next run without it examines them.
 """
 
 from __future__ import annotations
@@ -53,9 +54,11 @@ def reference(out: Path, dataset: Path, policy: str, workers: int = 1) -> Path:
     return evaluated(["--policy", policy], dataset, out / "eval" / policy, workers, out / "logs" / f"{policy}.log")
 
 
-def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None, rung: str = "wolfvla") -> Path:
+def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None, rung: str = "wolfvla",
+        examine: bool = True) -> Path:
     """Train (or resume) and evaluate WOLF-VLA: the default (image on, tagged instructions)
-    or a rung of the probe's ladder (``vla_probe.RUNGS``: its settings, its image switch)."""
+    or a rung of the probe's ladder (``vla_probe.RUNGS``: its settings, its image switch);
+    with ``examine`` false, only train (the evaluation left to a later run)."""
     folder = run_folder(out, rung, state) / f"seed{seed}"
     train = folder / "train"
     step_args = ["--steps", str(steps)] if steps else []
@@ -66,6 +69,8 @@ def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None, rung
                            "--seed", str(seed), "--image", "on" if image else "off", "--state", state,
                            "--cache", str(out / "cache"), "--resume", *step_args,
                            *(["--set", *settings] if settings else [])), folder / "log.txt")
+    if not examine:
+        return train
     return evaluated(["--policy", str(train)], dataset, folder, 1, folder / "log.txt")
 
 
@@ -239,6 +244,8 @@ def main() -> None:
     parser.add_argument("--steps", type=int, help="optimiser steps of each WOLF-VLA run (default: the preset's)")
     parser.add_argument("--jobs", type=int, default=2, help="runs trained and evaluated at once (1 core each)")
     parser.add_argument("--records", type=Path, metavar="DIR", help="copy the table and the records here")
+    parser.add_argument("--train-only", action="store_true",
+                        help="build the cache and train (or resume) the runs; examine nothing (a later run does)")
     args = parser.parse_args()
     if args.from_records is not None:
         if not (args.from_records / "eval").is_dir():
@@ -256,6 +263,13 @@ def main() -> None:
     from wolfvla.policy.vla.cache import build_feature_cache
 
     build_feature_cache(args.dataset, 3, args.out / "cache", workers=2)  # once, before the runs share it
+    if args.train_only:
+        with ThreadPoolExecutor(args.jobs) as runs:
+            for done in runs.map(lambda run: vla(args.out, args.dataset, *run, examine=False),
+                                 [(state, seed, args.steps, rung) for rung in args.rungs for state in args.states
+                                  for seed in args.seeds]):
+                print(f"trained: {done}", file=sys.stderr)
+        return
     reference(args.out, args.dataset, "expert", workers=2)  # solves and caches every reference once
     with ThreadPoolExecutor(args.jobs) as runs:
         futures = [runs.submit(reference, args.out, args.dataset, "clone")]
