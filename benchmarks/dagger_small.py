@@ -17,7 +17,9 @@ as the rounds' are, is examined into ``OUT/eval/dart``. Everything resumes: the 
 ``--train-seeds`` trains clones of other seeds on the learner's dataset and on every
 round's, each examined into ``OUT/eval/round-<r>-seed<S>``, and pools them per round.
 ``--records`` copies ``dagger.md`` and every evaluation's records (no checkpoints, no
-datasets) into the repository.
+datasets) into the repository. Given an aggregate (a round's dataset) and a learner trained
+on it, the run continues its numbering: the learner is examined as that round
+(``eval/round-<r>``, its other seeds beside it) and the rounds collected are r + 1, ....
 """
 
 from __future__ import annotations
@@ -122,7 +124,10 @@ def failure_sections(out: Path, numbers: list[int]) -> list[str]:
     return lines
 
 
-def write_table(out: Path, policy: str, dataset: Path, rounds: list[dict], dart: Path | None, command: str) -> Path:
+def write_table(out: Path, policy: str, dataset: Path, start: int, rounds: list[dict], dart: Path | None,
+                command: str) -> Path:
+    """The table: the learner (round ``start``: 0, or the aggregate's last round when the run
+    continues one), every round after it, the DART control; why each failed."""
     lines = ["# DAgger with the OC expert on the `small` protocol", "",
              "Each round: the learner drives on every training plan (the expert acts instead with probability "
              "beta at each 30 ms step), the OC expert labels every visited state up to the plan's end (and the "
@@ -136,10 +141,10 @@ def write_table(out: Path, policy: str, dataset: Path, rounds: list[dict], dart:
              "| learner | dataset episodes | frames | validation % | episodes | " + " | ".join(FAMILIES) +
              " | avg 7 | avg paper 4 | fell |",
              "|---|---:|---:|---:|---:|" + "---|" * len(FAMILIES) + "---:|---:|---:|"]
-    base = out / "eval" / "round-0"
+    base = out / "eval" / f"round-{start}"
     if (base / "aggregate.csv").exists():
-        lines.append(row(f"round 0 ({Path(policy).name})", dataset, episodes(base), "-"))
-        lines += seed_rows(out, "round 0", dataset, base)
+        lines.append(row(f"round {start} ({Path(policy).name})", dataset, episodes(base), "-"))
+        lines += seed_rows(out, f"round {start}", dataset, base)
     for record in rounds:
         folder = out / "eval" / f"round-{record['round']}"
         if (folder / "aggregate.csv").exists():
@@ -149,7 +154,7 @@ def write_table(out: Path, policy: str, dataset: Path, rounds: list[dict], dart:
             lines += seed_rows(out, f"round {record['round']}", record["dataset"], folder)
     if dart is not None and (out / "eval" / "dart" / "aggregate.csv").exists():
         lines.append(row("DART only, same plans (more of the same)", dart, episodes(out / "eval" / "dart"), "-"))
-    lines += failure_sections(out, [0, *[r["round"] for r in rounds]])
+    lines += failure_sections(out, [start, *[r["round"] for r in rounds]])
     collected = [f"round {r['round']}: {r['collected']['episodes']} episodes, {r['collected']['fell']} fell"
                  for r in rounds]
     lines += ["", "Collected per round: " + ("; ".join(collected) if collected else "-") + ".", "",
@@ -192,7 +197,10 @@ def main() -> None:
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     started = time.time()
     logs = args.out / "logs"
-    examine(args.policy, args.dataset, args.out / "eval" / "round-0", args.workers, logs / "round-0.log")
+    from wolfvla.dagger.collect import rounds_held
+
+    start = rounds_held(args.dataset)  # the learner's round: 0, or the aggregate's last when continuing one
+    examine(args.policy, args.dataset, args.out / "eval" / f"round-{start}", args.workers, logs / f"round-{start}.log")
     rounds_dir = args.out / "rounds"
     if not (rounds_dir / "rounds.json").exists() or len(json.loads((rounds_dir / "rounds.json").read_text())
                                                         ["rounds"]) < args.rounds:
@@ -214,7 +222,7 @@ def main() -> None:
     clone_learner = args.policy.endswith(".pt")
     settings = learner_settings(args.policy, args.train_epochs) if clone_learner else []
     for seed in args.train_seeds:
-        datasets = [(0, args.dataset)] + [(r["round"], Path(r["dataset"])) for r in rounds]
+        datasets = [(start, args.dataset)] + [(r["round"], Path(r["dataset"])) for r in rounds]
         for number, dataset in datasets:
             other_seed(dataset, seed, args.out / "eval" / f"round-{number}-seed{seed}", args.workers,
                        logs / f"round-{number}-seed{seed}.log", settings)
@@ -223,7 +231,7 @@ def main() -> None:
                    settings)
     elif args.dart is not None:
         fit_clone(args.dart, args.out / "eval" / "dart", args.workers, logs / "dart.log")
-    table = write_table(args.out, args.policy, args.dataset, rounds, args.dart,
+    table = write_table(args.out, args.policy, args.dataset, start, rounds, args.dart,
                         "benchmarks/dagger_small.py " + " ".join(sys.argv[1:]))
     runs = sorted(p.parent for p in args.out.glob("eval/*/aggregate.csv"))
     report(table, lambda: publish(table, runs, args.out, args.records, rounds_dir) if args.records else None, started)

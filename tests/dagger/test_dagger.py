@@ -365,3 +365,25 @@ def test_a_clone_learner_is_retrained_as_asked(one_squat, learner, tmp_path):
         RoundsConfig(train_epochs=3.0, train_steps=7)
     with pytest.raises(ValueError, match="--train-epochs"):
         RoundsConfig(train_epochs=0.0)
+
+
+def test_rounds_from_an_aggregate_are_numbered_on_from_its_last(one_round, learner, tmp_path):
+    """A run that starts from a round-1 aggregate runs round 2 (its folder, its episodes'
+    round and rollout indices, beta decayed once), not a second round 1 whose seeds and
+    indices the aggregate already holds."""
+    from wolfvla.dagger.collect import rounds_held
+    from wolfvla.studies.dagger import RoundsConfig, run_rounds
+
+    aggregate = one_round[0]
+    assert rounds_held(aggregate) == 1
+    records = run_rounds(learner, aggregate, tmp_path / "on", ROUND, RoundsConfig(retrain="none", beta_decay=0.5),
+                         progress=False)
+    assert [(r["round"], r["beta"]) for r in records] == [(2, 0.15)]
+    dataset = tmp_path / "on" / "round-2" / "dataset"
+    assert Path(records[0]["dataset"]) == dataset and rounds_held(dataset) == 2
+    table = pd.read_parquet(dataset / EPISODES_TABLE)
+    new = table[table["dagger_round"] == 2]
+    old = table[table["dagger_round"] == 1]
+    assert len(new) and len(new) == len(old)  # one more round of the same plans, the old one kept
+    assert (new["rollout_index"] >= 2000).all() and (old["rollout_index"] < 2000).all()
+    assert not table.duplicated(["plan_id", "rollout_index"]).any()

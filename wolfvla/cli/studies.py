@@ -305,7 +305,7 @@ def cmd_dagger(args) -> int:
     from wolfvla.dagger.collect import check_round
     from wolfvla.dagger.slots import DaggerJob
     from wolfvla.generate import check_backend
-    from wolfvla.studies.dagger import learner_kind, run_rounds
+    from wolfvla.studies.dagger import first_round, learner_kind, numbered, run_rounds
 
     out = require_out_folder(args.out)
     if out.exists() and any(out.iterdir()) and not args.resume:
@@ -325,8 +325,12 @@ def cmd_dagger(args) -> int:
                 raise ValueError(f"--retrain continue: {kind} is trained by lerobot-train, which starts over")
             if rounds.train_epochs is not None and kind != "clone":
                 raise ValueError(f"--train-epochs retrains a clone; {kind} trains in steps (--train-steps)")
-        if not (out / "round-1" / "round.json").exists():
-            check_round(DaggerJob(dagger, args.policy, args.dataset), out / "round-1" / "dataset", args.resume)
+        if not (Path(args.dataset) / "meta" / "info.json").exists():
+            raise ValueError(f"--dataset {args.dataset} is not a dataset (no meta/info.json)")
+        first = first_round(dagger, args.dataset)  # after the rounds the dataset already holds
+        if not (out / f"round-{first}" / "round.json").exists():
+            check_round(DaggerJob(numbered(dagger, rounds, first), args.policy, args.dataset),
+                        out / f"round-{first}" / "dataset", args.resume)
     records = run_rounds(args.policy, args.dataset, out, dagger, rounds, workers=args.workers, backend=args.backend,
                          address=args.address, resume=args.resume, references_dir=args.references)
     for record in records:

@@ -58,6 +58,16 @@ def job_identity(job: DaggerJob) -> dict:
             "learner": learner, "dataset": file_digest(Path(job.dataset) / EPISODES_TABLE)}
 
 
+def rounds_held(dataset: Path | str) -> int:
+    """The last DAgger round a dataset holds (0 for generated data): a run that starts from
+    an aggregate numbers its rounds on from there, so that its episodes' rollout indices
+    (``slots.rollout_index``) and seeds are not those of a round the dataset already has."""
+    from wolfvla.dataset.writer import INFO
+
+    info = json.loads((Path(dataset) / INFO).read_text())
+    return max((int(r["round"]) for r in info.get("dagger", [])), default=0)
+
+
 def check_round(job: DaggerJob, out: Path, resume: bool) -> None:
     """ValueError (nothing written) when the round cannot start: its output, a learner
     that does not load or reads the reference, a dataset without plans."""

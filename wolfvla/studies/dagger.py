@@ -13,7 +13,10 @@ into ``OUT/round-<r>/validation``. ``OUT/round-<r>/round.json`` (checkpoint, the
 dataset's statistics, validation success overall and per family) marks the round done;
 ``OUT/rounds.json`` lists them all. A killed run given the same ``--out`` and
 ``resume`` picks up where it stopped: a finished round is read, an unfinished dataset,
-training or evaluation resumes as each of those does.
+training or evaluation resumes as each of those does. Rounds are numbered on from the
+starting dataset's last (``collect.rounds_held``): given a round-1 aggregate and a learner
+trained on it, ``--rounds 2`` runs rounds 2 and 3 (beta decayed by their numbers), as one
+three-round run would have, with another learner if wanted (e.g. one trained with the clock).
 """
 
 from __future__ import annotations
@@ -154,6 +157,19 @@ def validate_learner(checkpoint: str, out: Path, config: RoundsConfig, workers: 
             "per_family": per_family}
 
 
+def first_round(dagger, dataset: Path | str) -> int:
+    """The number of a run's first round: ``dagger.round`` (1) after the rounds the
+    starting dataset already holds."""
+    from wolfvla.dagger.collect import rounds_held
+
+    return dagger.round + rounds_held(dataset)
+
+
+def numbered(dagger, config: RoundsConfig, r: int):
+    """Round ``r``'s settings: its number, and beta decayed by it (``beta * beta_decay**(r-1)``)."""
+    return replace(dagger, round=r, beta=dagger.beta * config.beta_decay ** (r - 1))
+
+
 def run_rounds(policy: str, dataset: Path | str, out: Path | str, dagger, config: RoundsConfig,
                workers: int = 1, backend: str = "process", address: str | None = None,
                resume: bool = False, progress: bool = True, references_dir: Path | str | None = None) -> list[dict]:
@@ -165,7 +181,8 @@ def run_rounds(policy: str, dataset: Path | str, out: Path | str, dagger, config
 
     out = Path(out)
     records = []
-    for r in range(1, config.rounds + 1):
+    first = first_round(dagger, dataset)
+    for r in range(first, first + config.rounds):
         folder = out / f"round-{r}"
         marker = folder / "round.json"
         if marker.exists():
@@ -173,8 +190,7 @@ def run_rounds(policy: str, dataset: Path | str, out: Path | str, dagger, config
             records.append(record)
             policy, dataset = record["checkpoint"] or policy, record["dataset"]
             continue
-        round_config = replace(dagger, round=dagger.round + r - 1,
-                               beta=dagger.beta * config.beta_decay ** (r - 1))
+        round_config = numbered(dagger, config, r)
         job = DaggerJob(round_config, str(policy), str(dataset))
         target = folder / "dataset"
         if not (target / "meta" / "info.json").exists() or staging_for(target).exists():
