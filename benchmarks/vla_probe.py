@@ -84,6 +84,11 @@ RUNGS = {r.name: r for r in [
     Rung("wolfvla_free_nats", "wolfvla", {"vl_free_nats": 2.0},
          why="the defaults with the summary's first 2 nats free (the family is ln 7 = 1.95; a plan of small ln 140 = "
              "4.9): on small the priced summary collapsed to 0 nats"),
+    Rung("wolfvla_clock", "wolfvla", {"clock": True},
+         why="the defaults with the seconds since reset in the conditioning (the clone's clock: a squat's start "
+             "and end look alike to a memoryless policy)"),
+    Rung("wolfvla_free_nats_clock", "wolfvla_free_nats", {"clock": True},
+         why="the free nats and the clock together"),
     Rung("wolfvla_fourier_numbers", "wolfvla", {"numeric_tag_frequencies": 8},
          why="the defaults with 8 Fourier frequencies of the tags' numbers beside them (the defaults until "
              "2026-12-21)"),

@@ -195,6 +195,47 @@ def test_clone_encoding_reads_the_clones_features():
                                     state_encoding="clone", device="cpu", push_to_hub=False))
 
 
+def test_the_clock_reaches_the_head_and_counts_the_steps_since_reset():
+    from wolfvla.policy.vla.modeling_wolfvla import CLOCK, CLOCK_SCALE_S
+
+    config = small_config(clock=True, vl_path="none")
+    policy = WolfVLAPolicy(config).eval()
+    plain = WolfVLAPolicy(small_config(vl_path="none"))
+    assert policy.head.linears[0].in_features == plain.head.linears[0].in_features + 1
+    batch = synthetic_batch(config, b=2)
+    at = {t: policy._condition({**batch, CLOCK: torch.full((2, 1), t)}) for t in (0.0, 0.7)}
+    changed = (at[0.0] != at[0.7]).any(0)
+    assert changed.sum() == 1 and torch.equal(at[0.7][:, changed], torch.full((2, 1), 0.7))
+    seen = []
+    sample = policy._sample
+    policy._sample = lambda condition, context: seen.append(condition[:, changed].clone()) or sample(condition, context)
+    closed = {k: v for k, v in batch.items() if k not in ("action", "action_is_pad")}
+    for _ in range(3):
+        policy.select_action(closed)
+    policy.reset()
+    policy.select_action(closed)
+    step = 0.03 / CLOCK_SCALE_S  # one 30 ms control step
+    assert [round(float(c[0, 0]) / step, 6) for c in seen] == [0, 1, 2, 0]
+    with pytest.raises(ValueError, match="clock"):
+        small_config(clock=True, expert="dit")
+
+
+def test_training_samples_read_each_frames_clock():
+    from wolfvla.policy.vla.modeling_wolfvla import CLOCK, CLOCK_SCALE_S
+    from wolfvla.policy.vla.samples import CachedSamples
+
+    samples = CachedSamples.__new__(CachedSamples)  # two episodes of 3 and 2 frames
+    samples.config = small_config(clock=True, vl_path="none", numeric_tags=False)
+    samples.frame = np.array([0, 1, 2, 0, 1])
+    samples.end = np.array([3, 3, 3, 5, 5])
+    samples.state, samples.action = torch.zeros(5, 63), torch.zeros(5, 25)
+    samples.clone = samples.task_estimate = None
+    samples.choices, samples.choice_count = torch.tensor([[0], [0]]), torch.tensor([1, 1])
+    samples.local_episode = torch.tensor([0, 0, 0, 1, 1])
+    clock = samples.batch(torch.tensor([2, 3, 4]))[CLOCK]
+    assert torch.allclose(clock[:, 0], torch.tensor([2, 0, 1]) * 0.03 / CLOCK_SCALE_S)
+
+
 def test_probe_rungs_differ_only_in_the_settings_they_name():
     spec = importlib.util.spec_from_file_location("vla_probe", ROOT / "benchmarks" / "vla_probe.py")
     probe = importlib.util.module_from_spec(spec)

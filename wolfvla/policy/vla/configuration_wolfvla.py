@@ -107,6 +107,12 @@ class WolfVLAConfig(PreTrainedConfig):
     the words stop naming the episode. Off by default: it was the one switch between the
     probe's 18/20 (``vl_variational``, one seed) and 18/40 (the same path with it on), a
     difference that seed variance may explain (two seeds of one setting gave 19/20 and 7/20).
+    clock (mlp): the seconds since the episode's start join the conditioning vector (divided
+    by ``CLOCK_SCALE_S``; the policy counts its control steps since ``reset``, training reads
+    each frame's index), as the clone's ``clock``: a memoryless policy sees the same standing
+    state where a squat starts and where it ends, and the clock tells them apart (on `small`
+    the clock clone squats 30/30 after DAgger round 1 where the clone without it gets 12/30,
+    one seed; ``benchmarks/results/dagger/clone-early``).
     vision_augmentation (mlp training): perturbed views (crop, shift, colour jitter) cached
     per refresh frame; each sample reads its clean frame or one of them (0: clean only).
     """
@@ -141,6 +147,7 @@ class WolfVLAConfig(PreTrainedConfig):
     task_steps: int = 1500
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
+    clock: bool = False
     vision_augmentation: int = 0
 
     # encoders (frozen) and the vision-language module
@@ -212,6 +219,8 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError("need num_inference_steps >= 1, vl_refresh_every >= 1, vision_history >= 0")
         if self.hidden_dim % self.num_heads:
             raise ValueError(f"hidden_dim {self.hidden_dim} is not divisible by num_heads {self.num_heads}")
+        if self.clock and self.expert != "mlp":
+            raise ValueError("clock is a setting of the fast head (expert='mlp')")
         if self.expert == "dit" and (self.expert_layers < 2 or self.expert_layers % 2):
             raise ValueError("expert_layers must be even (cross- and self-attention blocks alternate)")
 

@@ -25,6 +25,7 @@ from lerobot.policies.pretrained import PreTrainedPolicy
 from lerobot.utils.constants import ACTION, OBS_STATE
 
 from wolfvla.policy.vla import flow
+from wolfvla.robot.rh5_constants import CONTROL_PERIOD_S
 from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
 from wolfvla.policy.vla.fast_head import TASK_DIM, FlowMLP, TaskEstimator, VisionLanguageSummary
 from wolfvla.policy.vla.networks import ActionExpert, VisionLanguageTokens
@@ -34,6 +35,8 @@ VISION_CHANNELS, LANGUAGE_DIM = 1280, 384
 VISION_FEATURES, LANGUAGE_STATES, LANGUAGE_MASK, NUMERIC_TAGS, CLONE_FEATURES = (
     "vision_features", "language_states", "language_mask", "numeric_tags", "clone_features")
 TASK_ESTIMATE = "task_estimate"  # vl_path=task: the cross-fitted estimate a training sample reads
+CLOCK = "clock"  # clock=True: seconds since the episode's start / CLOCK_SCALE_S, per sample [B, 1]
+CLOCK_SCALE_S = 10.0  # a 20 s episode's clock ends near 2, about the scale of the standardised state
 
 
 def vision_cells(image_size: int) -> int:
@@ -132,6 +135,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
                 self.register_buffer(name, torch.zeros(size) if name.endswith("mean") else torch.ones(size))
         else:
             condition = state_dim
+        condition += int(config.clock)
         if numeric_dim:
             # standardised like the state (training sets them): scaled to [-1, 1] alone, a
             # distance varies by ~0.1 over the training plans and the head reads the
@@ -219,6 +223,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
         if self._context is None or self._step - self._refreshed_at >= self.config.vl_refresh_every:
             self._context = self.vision_language(batch, history=self._frames)
             self._refreshed_at = self._step
+        if self.config.clock and CLOCK not in batch:  # the steps since reset, before this one
+            batch = {**batch, CLOCK: self._clock(self._step, len(self._state(batch)))}
         self._step += 1
         chunk = self._sample(self._condition(batch), self._context)
         if self.config.temporal_ensemble_coeff is not None:
@@ -237,16 +243,25 @@ class WolfVLAPolicy(PreTrainedPolicy):
         state = self._state(batch)
         if self.config.expert == "dit":
             return self.expert.state_token(state)
+        if self.config.clock:  # a batch without it (predict_action_chunk): this episode's steps so far
+            clock = batch.get(CLOCK)
+            clock = self._clock(self._step, len(state)) if clock is None else clock
         if self.config.state_encoding == "clone":
             features = batch.get(CLONE_FEATURES)
             if features is None:
                 raw = (state * self.state_std + self.state_mean).cpu().numpy()
                 features = torch.from_numpy(clone_features(raw, list(batch["task"]))).to(state.device)
             state = (features - self.clone_mean) / self.clone_std
+        if self.config.clock:
+            state = torch.cat([state, clock.to(device=state.device, dtype=state.dtype).reshape(-1, 1)], dim=-1)
         if not self.config.numeric_tags:
             return state
         numeric = (self._numeric(batch).flatten(1).to(state.dtype) - self.numeric_mean) / self.numeric_std
         return torch.cat([state, numeric], dim=-1)
+
+    def _clock(self, steps: int, batch_size: int) -> Tensor:
+        """The clock feature after ``steps`` control steps, for every row of a batch."""
+        return torch.full((batch_size, 1), steps * CONTROL_PERIOD_S / CLOCK_SCALE_S)
 
     def _numeric(self, batch: dict) -> Tensor:
         numeric = batch.get(NUMERIC_TAGS)

@@ -24,8 +24,8 @@ from wolfvla.dataset import schema
 from wolfvla.dataset.writer import read_episodes_table
 from wolfvla.policy.vla.cache import FeatureCache, refresh_row
 from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
-from wolfvla.policy.vla.modeling_wolfvla import (CLONE_FEATURES, LANGUAGE_MASK, LANGUAGE_STATES, NUMERIC_TAGS,
-                                                 TASK_ESTIMATE, VISION_FEATURES)
+from wolfvla.policy.vla.modeling_wolfvla import (CLOCK, CLOCK_SCALE_S, CLONE_FEATURES, LANGUAGE_MASK, LANGUAGE_STATES,
+                                                 NUMERIC_TAGS, TASK_ESTIMATE, VISION_FEATURES)
 
 NORMALISER_EPS = 1e-8  # LeRobot's NormalizerProcessorStep adds it to the std
 
@@ -203,6 +203,8 @@ class CachedSamples:
             out[NUMERIC_TAGS] = self.numeric[text]
         if self.clone is not None:
             out[CLONE_FEATURES] = self.clone[i]
+        if self.config.clock:  # frame k of an episode is its k-th control step, as closed loop counts them
+            out[CLOCK] = torch.from_numpy(self.frame[i] * schema.CONTROL_PERIOD_S / CLOCK_SCALE_S).float()[:, None]
         if self.task_estimate is not None:
             out[TASK_ESTIMATE] = self.task_estimate[i]
         return out
