@@ -5,7 +5,7 @@ set -x
 cd "$(dirname "${BASH_SOURCE[0]}")/../../../.."
 export OMP_NUM_THREADS=1
 DATA=data/small/dagger-early/rounds/round-1/dataset
-for S in 0 1 2; do
+for S in 1 2 0; do  # seed 0 last: its records came first (session 11); rerun, it checks they reproduce
     O=data/small/dagger-early/clock/seed$S
     [ -f $O/train/clone.pt ] || .venv/bin/wolfvla train --policy clone --preset small --dataset $DATA --seed $S \
         --set clock=true --out $O/train || exit 1
