@@ -279,6 +279,26 @@ def test_clock_clone_reads_the_seconds_since_its_reset(squat_dataset, tmp_path):
     assert not np.array_equal(late.act({"state": state[0], "instruction": instruction}), once[0])
 
 
+def test_the_clock_is_on_by_default_and_an_older_checkpoint_loads_memoryless(squat_dataset, tmp_path):
+    """The default clone reads the clock; a checkpoint written before the setting existed
+    (no ``clock`` in its config) loads as the memoryless clone it was, its input width
+    unchanged, and acts the same as before it was re-saved."""
+    import torch
+
+    from wolfvla.policy.clone.modeling_clone import ClonePolicy, load_pairs, train_clone
+
+    assert CloneConfig().clock
+    plain, _, _ = load_pairs(squat_dataset)
+    policy = train_clone(squat_dataset, replace(FAST, steps=20, clock=False), out=tmp_path / "old.pt")
+    blob = torch.load(tmp_path / "old.pt", weights_only=True)
+    del blob["config"]["clock"]
+    torch.save(blob, tmp_path / "old.pt")
+    loaded = ClonePolicy.load(tmp_path / "old.pt")
+    assert not loaded.config.clock and len(loaded.stats["x_mean"]) == plain.shape[1]
+    data = episodes(squat_dataset)
+    np.testing.assert_array_equal(act_all(loaded, data[:1]), act_all(policy, data[:1]))
+
+
 def test_train_clone_nominal_only_uses_the_nominal_rollouts(squat_dataset):
     from wolfvla.policy.clone.modeling_clone import train_clone
 

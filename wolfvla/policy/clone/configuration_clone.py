@@ -22,7 +22,12 @@ class CloneConfig:
     ``clock`` adds the seconds since the episode's start to the features (the policy counts
     its own steps from ``reset``; nothing from the simulator). Without it the clone is
     memoryless, and a squat starts and ends in the same standing state, so "go down" and
-    "stay up" are labels of one observation."""
+    "stay up" are labels of one observation. On by default: on DAgger round 1's aggregate it
+    gave 89.0% over the seven tasks against 80.3% without (three seeds, paired +98/-54;
+    squat 84/90 against 38/90), on the DART data alone 76.8 and 78.8% against 75.3 and
+    77.1% (two seeds; squat 21/60 against 8/60)
+    (``benchmarks/results/dagger/clone-early/dagger.md``, ``.../clone-clock/README.md``).
+    Checkpoints saved before the setting existed load as memoryless."""
 
     width: int = 256
     depth: int = 3
@@ -32,7 +37,7 @@ class CloneConfig:
     lr: float = 1e-3
     seed: int = 0
     nominal_only: bool = False
-    clock: bool = False
+    clock: bool = True
 
     def __post_init__(self):
         if self.steps < 1 or self.batch < 1 or self.epochs < 0:

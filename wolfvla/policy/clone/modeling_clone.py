@@ -84,7 +84,7 @@ class ClonePolicy:
             with warnings.catch_warnings():  # a foreign pickle's protocol warning: it is refused below
                 warnings.filterwarnings("ignore", message="Detected pickle protocol")
                 blob = torch.load(path, weights_only=True)
-            config = CloneConfig(**blob["config"])
+            config = CloneConfig(**{"clock": False, **blob["config"]})  # saved before the clock: memoryless
             stats = blob["stats"]
             net = _MLP(len(stats["x_mean"]), len(stats["y_mean"]), config.width, config.depth)
             net.load_state_dict(blob["state_dict"])
