@@ -111,8 +111,8 @@ class WolfVLAConfig(PreTrainedConfig):
     by ``CLOCK_SCALE_S``; the policy counts its control steps since ``reset``, training reads
     each frame's index), as the clone's ``clock``: a memoryless policy sees the same standing
     state where a squat starts and where it ends, and the clock tells them apart (on `small`
-    the clock clone squats 30/30 after DAgger round 1 where the clone without it gets 12/30,
-    one seed; ``benchmarks/results/dagger/clone-early``).
+    the clock clone squats 84/90 after DAgger round 1 where the clone without it gets 38/90,
+    three seeds; ``benchmarks/results/dagger/clone-early``).
     vision_augmentation (mlp training): perturbed views (crop, shift, colour jitter) cached
     per refresh frame; each sample reads its clean frame or one of them (0: clean only).
     """

@@ -223,10 +223,9 @@ class WolfVLAPolicy(PreTrainedPolicy):
         if self._context is None or self._step - self._refreshed_at >= self.config.vl_refresh_every:
             self._context = self.vision_language(batch, history=self._frames)
             self._refreshed_at = self._step
-        if self.config.clock and CLOCK not in batch:  # the steps since reset, before this one
-            batch = {**batch, CLOCK: self._clock(self._step, len(self._state(batch)))}
+        condition = self._condition(batch)  # its clock (clock=True): the steps since reset, before this one
         self._step += 1
-        chunk = self._sample(self._condition(batch), self._context)
+        chunk = self._sample(condition, self._context)
         if self.config.temporal_ensemble_coeff is not None:
             return self._ensembled(chunk)
         self._queue = deque(chunk[:, i] for i in range(self.config.n_action_steps))
@@ -243,7 +242,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
         state = self._state(batch)
         if self.config.expert == "dit":
             return self.expert.state_token(state)
-        if self.config.clock:  # a batch without it (predict_action_chunk): this episode's steps so far
+        if self.config.clock:  # a batch without it (closed loop): this episode's steps so far
             clock = batch.get(CLOCK)
             clock = self._clock(self._step, len(state)) if clock is None else clock
         if self.config.state_encoding == "clone":
