@@ -51,9 +51,12 @@ class Rung:
 
 
 RUNGS = {r.name: r for r in [
+    # every rung below flows a chunk of 16 (the defaults until 2026-12-22, when they were measured)
+    # unless it names another
     Rung("state_numbers", None, {"state_encoding": "raw", "numeric_tags": True, "numeric_tag_frequencies": 8,
-                                 "vl_path": "none", "instruction_resampling": False, "film": "none"}, image=False,
-         why="raw state + the tags' numbers as plain values and 8 Fourier frequencies; no VL"),
+                                 "vl_path": "none", "instruction_resampling": False, "film": "none",
+                                 "chunk_size": 16}, image=False,
+         why="raw state + the tags' numbers as plain values and 8 Fourier frequencies; no VL; a chunk of 16"),
     Rung("state_numbers_plain", "state_numbers", {"numeric_tag_frequencies": 0},
          why="the tags' numbers as plain values only (the defaults' numbers); no VL: the default's twin without VL"),
     Rung("state_numbers_film", "state_numbers", {"film": "time+condition"},
@@ -70,8 +73,6 @@ RUNGS = {r.name: r for r in [
          why="the control flowing a chunk of 4 actions per query"),
     Rung("clone_features_regression_chunk1", "clone_features_regression", {"chunk_size": 1},
          why="the control regressing one action: the clone's learner through WOLF-VLA's machinery"),
-    Rung("clone_features_clock", "clone_features", {"clock": True},
-         why="the control with the clone's clock (the seconds since reset)"),
     Rung("clone_features_chunk1_clock", "clone_features_chunk1", {"clock": True},
          why="the one-action control with the clone's clock: the clock clone's inputs through the flow head"),
     Rung("state_numbers_plain_chunk1", "state_numbers_plain", {"chunk_size": 1},
@@ -97,22 +98,25 @@ RUNGS = {r.name: r for r in [
     Rung("vl_variational_resampled", "vl_variational", {"instruction_resampling": True},
          why="the variational summary with resampled instructions"),
     Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
-    Rung("wolfvla_free_nats", "wolfvla", {"vl_free_nats": 2.0},
-         why="the defaults with the summary's first 2 nats free (the family is ln 7 = 1.95; a plan of small ln 140 = "
-             "4.9): on small the priced summary collapsed to 0 nats"),
-    Rung("wolfvla_clock", "wolfvla", {"clock": True},
+    Rung("default_clock", "wolfvla", {"clock": True},
          why="the defaults with the seconds since reset in the conditioning (the clone's clock: a squat's start "
              "and end look alike to a memoryless policy)"),
+    Rung("default_free_nats", "wolfvla", {"vl_free_nats": 2.0},
+         why="the defaults with the summary's first 2 nats free (the family is ln 7 = 1.95; a plan of small ln 140 = "
+             "4.9): on small the priced summary collapses to 0 nats"),
+    # the defaults until 2026-12-22 flowed a chunk of 16; the rungs measured on them keep their names
+    Rung("wolfvla_chunk16", "wolfvla", {"chunk_size": 16},
+         why="the defaults with a chunk of 16 per query (GR00T's H; the defaults until 2026-12-22)"),
+    Rung("wolfvla_free_nats", "wolfvla_chunk16", {"vl_free_nats": 2.0},
+         why="the chunk-16 defaults with the summary's first 2 nats free (the family is ln 7 = 1.95; a plan of "
+             "small ln 140 = 4.9): on small the priced summary collapsed to 0 nats"),
+    Rung("wolfvla_clock", "wolfvla_chunk16", {"clock": True},
+         why="the chunk-16 defaults with the seconds since reset in the conditioning"),
     Rung("wolfvla_free_nats_clock", "wolfvla_free_nats", {"clock": True},
-         why="the free nats and the clock together"),
-    Rung("wolfvla_chunk1", "wolfvla", {"chunk_size": 1},
-         why="the defaults flowing one action per query instead of a chunk of 16 (on small the control rung "
-             "walked with one action, 78.0% over seven, and not with 16, 23.4%)"),
-    Rung("wolfvla_chunk1_clock", "wolfvla_chunk1", {"clock": True},
-         why="the one-action defaults with the clock"),
-    Rung("wolfvla_fourier_numbers", "wolfvla", {"numeric_tag_frequencies": 8},
-         why="the defaults with 8 Fourier frequencies of the tags' numbers beside them (the defaults until "
-             "2026-12-21)"),
+         why="the free nats and the clock together (chunk 16)"),
+    Rung("wolfvla_fourier_numbers", "wolfvla_chunk16", {"numeric_tag_frequencies": 8},
+         why="the chunk-16 defaults with 8 Fourier frequencies of the tags' numbers beside them (the defaults "
+             "until 2026-12-21)"),
 ]}
 
 

@@ -15,7 +15,8 @@
 # # 06 · Training the VLA
 #
 # WOLF-VLA reads the ego image, the tagged instruction and the robot's state, and
-# predicts a chunk of 16 delta joint targets with a flow-matching action expert. The
+# predicts delta joint targets with a flow-matching action expert (one action per query by
+# default: GR00T's chunk of 16 fell where one action walks, `benchmarks/results/small/vla_small.md`). The
 # paper fine-tunes GR00T N1.5-3B; here the same shape is built from encoders that ship
 # inside PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2, both frozen) and one of two
 # action experts: the CPU default, a flow-matching MLP over the whole chunk conditioned

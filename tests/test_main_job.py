@@ -72,7 +72,7 @@ def test_tiny_vla_trains_selects_and_is_evaluated(tiny_vla):
     assert {k: vla[k] for k in ("episodes", "success", "fell")} == _rates_of(records)
     assert vla["min_nearest_train_distance"] == min(r["nearest_train_distance"] for r in records) >= 0.5
     config = json.loads((run / "checkpoints" / "last" / "pretrained_model" / "config.json").read_text())
-    assert config["type"] == "wolfvla" and config["chunk_size"] == 16 and config["n_action_steps"] == 1
+    assert config["type"] == "wolfvla" and config["chunk_size"] == 1 and config["n_action_steps"] == 1
     # LeRobot's own loading takes the checkpoint
     policy = get_policy_class("wolfvla").from_pretrained(run / "checkpoints" / "last" / "pretrained_model")
     assert policy.config.num_inference_steps == 4

@@ -32,14 +32,14 @@ def test_train_only_trains_every_run_and_examines_nothing(tmp_path, monkeypatch)
     monkeypatch.setattr(cache, "build_feature_cache", lambda *a, **k: caches.append(a))
     out = tmp_path / "study"
     monkeypatch.setattr(sys, "argv", ["vla_small.py", "--dataset", str(dataset), "--out", str(out), "--seeds", "0",
-                                      "--rungs", "wolfvla", "wolfvla_free_nats", "--train-only", "--jobs", "1"])
+                                      "--rungs", "wolfvla", "default_free_nats", "--train-only", "--jobs", "1"])
     study.main()
     assert caches and caches[0][2] == out / "cache"
     verbs = [command[command.index("wolfvla.cli") + 1] for command, _ in commands]
     assert verbs == ["train", "train"]  # no evaluate: not the expert, not the clone, not the runs
     folders = sorted(command[command.index("--out") + 1] for command, _ in commands)
     assert folders == [str(out / "eval" / "wolfvla" / "seed0" / "train"),
-                       str(out / "ladder" / "wolfvla_free_nats" / "seed0" / "train")]
+                       str(out / "ladder" / "default_free_nats" / "seed0" / "train")]
     free = next(command for command, _ in commands if "ladder" in command[command.index("--out") + 1])
     assert free[free.index("--set") + 1:] == ["vl_free_nats=2.0"]  # the rung's one setting reaches training
     assert "--resume" in free

@@ -18,8 +18,10 @@ from wolfvla.policy.vla.modeling_wolfvla import (LANGUAGE_MASK, LANGUAGE_STATES,
                                                  WolfVLAPolicy, vision_cells)
 from wolfvla.policy.vla.processor_wolfvla import make_wolfvla_pre_post_processors, training_statistics
 
+# chunks of GR00T's 16 (the default is 1), so that the chunk machinery (padding, queues,
+# ensembles) is exercised
 SMALL = dict(hidden_dim=32, num_heads=2, adapter_layers=1, expert_layers=2, feedforward_mult=2, image_size=64,
-             mlp_width=64)
+             mlp_width=64, chunk_size=16)
 EXPERTS = ["mlp", "dit"]
 
 

@@ -77,7 +77,10 @@ VARIANTS: dict[str, Variant] = {v.name: v for v in (
     Variant("k1", "K = 1 Euler step", reuses="full", inference={"num_inference_steps": 1}),
     Variant("k10", "K = 10 Euler steps", reuses="full", inference={"num_inference_steps": 10}),
     Variant("time_uniform", "flow time U(0, 1) (the paper's)", config={"time_schedule": "uniform"}),
-    Variant("chunk8", "8 actions executed per query", reuses="full", inference={"n_action_steps": 8}),
+    Variant("chunk16", "a chunk of 16 per query, the first executed (GR00T's H; 1 by default)",
+            config={"chunk_size": 16}),
+    Variant("chunk8", "a chunk of 8 per query, all 8 executed", config={"chunk_size": 8},
+            inference={"n_action_steps": 8}),
     Variant("m1", "VL refresh every step (m = 1)", config={"vl_refresh_every": 1}),
     Variant("m10", "VL refresh every 10 steps", config={"vl_refresh_every": 10}),
 )}

@@ -12,9 +12,10 @@ PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2) and one of two action experts
 - ``expert="dit"``: GR00T's layout (a VL adapter, a DiT cross-attending to the VL
   tokens), the one a GPU would train; on 2 cores it sees ~150 samples/s.
 
-Defaults follow the paper and GR00T N1.5 where they are stated (H = 16, K = 4 Euler
-steps, Beta(1.5, 1) flow time); the optimiser recipe is the paper's for the DiT and a
-from-scratch one for the MLP (``optimizer_lr=None`` picks it).
+Defaults follow the paper and GR00T N1.5 where they are stated (K = 4 Euler steps,
+Beta(1.5, 1) flow time), except the chunk: one action per query, not 16 (``chunk_size``).
+The optimiser recipe is the paper's for the DiT and a from-scratch one for the MLP
+(``optimizer_lr=None`` picks it).
 """
 
 from __future__ import annotations
@@ -38,9 +39,16 @@ TIME_SCHEDULES = ("beta", "uniform")
 @PreTrainedConfig.register_subclass("wolfvla")
 @dataclass
 class WolfVLAConfig(PreTrainedConfig):
-    """chunk_size: actions predicted per query (H); n_action_steps: how many are executed
-    before re-querying (1: closed loop every 30 ms step; a chunk run open loop falls, the
-    actions being deltas from the measured joints: ``wolfvla ablate --variants chunk8``).
+    """chunk_size: actions predicted per query (H); 1 by default, where GR00T and the paper
+    flow 16. Re-queried every step, the policy executes only the first action, and a loss over
+    16 spends fifteen sixteenths of the head on future actions this state cannot predict (they
+    follow the perturbations and contacts to come): on `small`, the clone's inputs through the
+    flow head got 78.0% over the seven tasks with H = 1 and 23.4% with H = 16 (regression of
+    the 16: 39.4%), the clone 75.3% (``benchmarks/results/small/vla_small.md``, the control
+    rung taken apart). ``chunk_size=16`` gives GR00T's horizon (``wolfvla ablate --variants
+    chunk16``). n_action_steps: how many are executed before re-querying (1: closed loop every
+    30 ms step; a chunk run open loop falls, the actions being deltas from the measured
+    joints: ``wolfvla ablate --variants chunk8``).
     vl_refresh_every: control steps between vision-language refreshes (m; GR00T's two rates).
     vision_history: earlier refresh frames fed beside the current one, spaced
     ``vision_history_gap`` refreshes apart (spatio-temporal tokens).
@@ -87,7 +95,7 @@ class WolfVLAConfig(PreTrainedConfig):
     ``vl_free_nats`` (variational): the batch's mean nats are priced only above this many
     (``max(free, KL)``, the "free nats" of Hafner et al.'s Dreamer; Kingma et al. 2016's
     free bits): on `small` the priced summary collapsed to 5e-5 nats within 2000 steps in
-    both seeds (``benchmarks/results/small/eval/wolfvla/seed*/train_log.csv``), so the head
+    both seeds (``benchmarks/results/small/ladder/wolfvla_chunk16/seed*/train_log.csv``), so the head
     never learnt the family from the words; ln 7 = 1.95 nats names one of the seven
     families, ln 140 = 4.9 one of the 140 training plans. 0 (the default) prices every nat.
     ``task`` (vision, language and the tags' numbers only as an estimate of how far the
@@ -118,7 +126,7 @@ class WolfVLAConfig(PreTrainedConfig):
     """
 
     n_obs_steps: int = 1
-    chunk_size: int = 16
+    chunk_size: int = 1
     n_action_steps: int = 1
     temporal_ensemble_coeff: float | None = None
 
