@@ -1,6 +1,6 @@
-"""Environment steps per second, with and without the ego camera, against a bare MuJoCo
-stepping loop on the same model (15 physics steps of 2 ms per 30 ms control step),
-measured in the same run.
+"""Environment steps per second, with and without the ego camera (every step, and every
+third step as WOLF-VLA's default reads it), against a bare MuJoCo stepping loop on the
+same model (15 physics steps of 2 ms per 30 ms control step), measured in the same run.
 
 The expert drives walk_forward (horizon S) episodes, so the physics has the contacts
 of real walking. Only ``env.step`` is timed, not the policy. After each episode without
@@ -137,11 +137,16 @@ def main() -> None:
         bare.extend(timing)
         deviation = max(deviation, error)
 
-    camera = WolfVLAEnv(image="on", **kwargs)
-    with_images = Timing()
-    while with_images.steps < args.steps:
-        with_images.extend(run_episode(camera, policy, args.steps - with_images.steps).timing)
-    camera.close()
+    def camera_timing(every: int) -> Timing:
+        camera = WolfVLAEnv(image="on", camera_every=every, **kwargs)
+        timing = Timing()
+        while timing.steps < args.steps:
+            timing.extend(run_episode(camera, policy, args.steps - timing.steps).timing)
+        camera.close()
+        return timing
+
+    with_images = camera_timing(1)
+    every_third = camera_timing(3)  # WOLF-VLA's default reads the frame at each refresh, every 3rd step
 
     median = np.median(bare.wall) / np.median(without.wall)
     wall = without.wall_rate() / bare.wall_rate()
@@ -152,6 +157,9 @@ def main() -> None:
              f"ratio {without.rate() / bare.rate():.2f}   (median step {median:.2f}, wall clock {wall:.2f})")
     out.line(f"env.step, ego camera 224 px       {with_images.wall_rate():8.1f} steps/s   "
              f"ratio {with_images.wall_rate() / bare.wall_rate():.2f}   (wall clock)")
+    out.line(f"env.step, camera every 3rd step   {every_third.wall_rate():8.1f} steps/s   "
+             f"ratio {every_third.wall_rate() / bare.wall_rate():.2f}   "
+             f"({every_third.wall_rate() / with_images.wall_rate():.2f} x every step; wall clock)")
     out.line(f"(real time is {1 / env.world.control_period_s:.1f} steps/s)")
     out.write()
 

@@ -104,6 +104,9 @@ RUNGS = {r.name: r for r in [
     Rung("default_regression", "wolfvla", {"head": "regression"},
          why="the defaults regressing their one action instead of flowing it (with the clone's inputs regression "
              "got 86.5% against flow's 78.0%)"),
+    Rung("default_task", "wolfvla", {"vl_path": "task"},
+         why="the defaults with vision, language and numbers reaching the head only as a cross-fitted estimate of "
+             "the goal's base-frame offset (4 values): on small the default stops short of the goal"),
     Rung("default_free_nats", "wolfvla", {"vl_free_nats": 2.0},
          why="the defaults with the summary's first 2 nats free (the family is ln 7 = 1.95; a plan of small ln 140 = "
              "4.9): on small the priced summary collapses to 0 nats"),

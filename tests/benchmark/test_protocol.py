@@ -140,6 +140,57 @@ def test_a_learned_policy_sees_only_its_observation(references):
         assert not any(isinstance(v, Trajectory) for v in observation.values())
 
 
+class _Stop(Exception):
+    pass
+
+
+def test_the_camera_renders_at_the_policys_image_period(references, monkeypatch):
+    """A policy that reads every third frame (``image_every = 3``) gets the ego camera at that
+    period; one that needs no image gets no camera (and the period is not asked)."""
+    import wolfvla.env.wolfvla_env as env_module
+
+    made = []
+
+    class Recorded(env_module.WolfVLAEnv):
+        def __init__(self, **kwargs):
+            made.append(kwargs)
+            super().__init__(**kwargs)
+
+    class ThirdFrames(SpyPolicy):
+        image_every = 3
+
+        def act(self, observation):
+            if len(self.seen) == 5:
+                raise _Stop
+            return super().act(observation)
+
+    monkeypatch.setattr(env_module, "WolfVLAEnv", Recorded)
+    spec = episode_specs(get_benchmark("tiny", families=("turn",)))[0]
+    policy = ThirdFrames()
+    with pytest.raises(_Stop):
+        run_episode(policy, spec, get_benchmark("tiny"), references)
+    images = [args[0]["image"] for _, args, _ in policy.seen]
+    assert made[-1]["camera_every"] == 3 and made[-1]["image"] == "on"
+    np.testing.assert_array_equal(images[1], images[2])  # steps 0 and 1 (reset's frame is step 0 too)
+    np.testing.assert_array_equal(images[2], images[3])
+    blind = ThirdFrames()
+    blind.needs_images = False
+    with pytest.raises(_Stop):
+        run_episode(blind, spec, get_benchmark("tiny"), references)
+    assert made[-1]["camera_every"] == 1 and made[-1]["image"] == "off"
+
+
+def test_image_period_of_a_checkpoint_config():
+    from wolfvla.benchmark.lerobot_policy import image_period
+
+    wolfvla = {"type": "wolfvla", "vl_refresh_every": 3, "n_action_steps": 1, "temporal_ensemble_coeff": None}
+    assert image_period(wolfvla) == 3
+    assert image_period({**wolfvla, "n_action_steps": 8}) == 8  # queried at 0, 8, 16: each refreshes
+    assert image_period({**wolfvla, "n_action_steps": 2}) == 4  # queried at 0, 2, 4: refreshed at 0, 4, 8
+    assert image_period({**wolfvla, "temporal_ensemble_coeff": 0.01}) == 3
+    assert image_period({"type": "act", "n_action_steps": 100}) == 1
+
+
 class NoisyPolicy:
     """Stands with torch noise on its targets, as a flow policy's sampling would."""
 

@@ -162,8 +162,25 @@ def test_bad_actions_raise(references, action, match):
         env.step(action)
 
 
+def test_a_camera_every_third_step_renders_those_frames_and_repeats_them_between(references):
+    """camera_every=3: frames 0, 3, 6 are the ones an every-step camera renders on the same
+    episode; the frames between repeat the last (a policy reading every third never sees them)."""
+    frames = {}
+    for every in (1, 3):
+        env = gym.make("wolfvla/Turn-v0", horizon="S", references=references, camera_every=every)
+        observation, _ = env.reset(seed=2)
+        frames[every] = [observation["image"]]
+        for _ in range(7):  # the standing pose held: the head moves as the robot settles
+            frames[every].append(env.step(np.zeros(25))[0]["image"])
+        env.close()
+    for step, third in enumerate(frames[3]):
+        np.testing.assert_array_equal(third, frames[1][step - step % 3])
+    assert any((frames[1][k] != frames[1][0]).any() for k in (1, 2)), "the frames between must differ to test this"
+
+
 @pytest.mark.parametrize("kwargs,match", [({"image": "dim"}, "image mode"), ({"state": "world"}, "state mode"),
-                                          ({"instruction_mode": "loud"}, "instruction mode")])
+                                          ({"instruction_mode": "loud"}, "instruction mode"),
+                                          ({"camera_every": 0}, "camera_every"), ({"camera_every": 1.5}, "camera_every")])
 def test_bad_switches_raise(kwargs, match):
     with pytest.raises(ValueError, match=match):
         gym.make("wolfvla/Squat-v0", **kwargs)

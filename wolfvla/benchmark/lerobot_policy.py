@@ -132,6 +132,22 @@ def load_config(path: Path | str, overrides: dict | None = None):
     return config
 
 
+def image_period(config: dict) -> int:
+    """Control steps between the frames a checkpoint reads (``Policy.image_every``), from
+    its config (``config.json`` with the inference overrides). WOLF-VLA reads the image only
+    at a vision-language refresh: every ``vl_refresh_every`` steps when it is queried every
+    step (one action executed, or a temporal ensemble), else at the first query at least
+    that many steps after the last, i.e. every ``n * ceil(m / n)`` steps for queries every
+    ``n = n_action_steps``. Every other type: 1 (LeRobot's queues may read every frame)."""
+    if config.get("type") != "wolfvla":
+        return 1
+    refresh = int(config.get("vl_refresh_every", 1))
+    if config.get("temporal_ensemble_coeff") is not None:
+        return refresh
+    queried = int(config.get("n_action_steps", 1))
+    return queried * -(-refresh // queried)
+
+
 class LeRobotCheckpointPolicy:
     sees_reference = False
 
@@ -148,11 +164,13 @@ class LeRobotCheckpointPolicy:
         self.threads = threads
         self.needs_images = any(f.get("type") == "VISUAL" for f in config.get("input_features", {}).values())
         self.observation = checkpoint_observation(self.path)
+        self.image_every = image_period({**config, **self.overrides})
         self._loaded = None
 
     def __getstate__(self):  # worker processes load the checkpoint themselves
         return {"path": self.path, "name": self.name, "threads": self.threads, "needs_images": self.needs_images,
-                "overrides": self.overrides, "observation": self.observation, "_loaded": None}
+                "overrides": self.overrides, "observation": self.observation, "image_every": self.image_every,
+                "_loaded": None}
 
     def _load(self):
         import torch

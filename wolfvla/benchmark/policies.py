@@ -6,7 +6,10 @@ observation is the environment's and nothing else: ``state``, ``image``,
 ``instruction``. A policy declares what more it may see: only the reference policies
 (``expert``, ``replay``) set ``sees_reference`` and are handed the episode's OC
 solution (``give_reference``) before ``reset``; the evaluator hands nothing to any
-other policy. ``needs_images`` tells the evaluator whether to render the ego camera.
+other policy. ``needs_images`` tells the evaluator whether to render the ego camera, and
+an optional ``image_every`` (default 1) how often: a policy that reads the frame only every
+m-th step since ``reset`` says m, and the camera renders only those (the frames between
+repeat the last one, which such a policy never reads).
 """
 
 from __future__ import annotations

@@ -237,7 +237,8 @@ def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: 
                      instruction_mode=config.instruction,
                      image=config.image if policy.needs_images else "off", state=config.state,
                      start=config.start, push=config.push, time_limit_factor=config.time_limit_factor,
-                     references=references, criteria=config.criteria)
+                     references=references, criteria=config.criteria,
+                     camera_every=getattr(policy, "image_every", 1) if policy.needs_images else 1)
     start = time.perf_counter()
     observation, info = env.reset(seed=spec.scene_seed, options={"task_seed": spec.task_seed})
     episode = env.episode_record()  # the examiner's: never handed to a learned policy

@@ -71,7 +71,7 @@ class WolfVLAEnv(gym.Env):
                  state: str = "full", start: StartPerturbation = StartPerturbation(),
                  push: PushConfig = PushConfig(), time_limit_factor: float = 1.5,
                  references: ReferenceCache | None = None, criteria: SuccessCriteria = SuccessCriteria(),
-                 render_mode: str | None = "rgb_array"):
+                 render_mode: str | None = "rgb_array", camera_every: int = 1):
         from wolfvla.ocp import SKILLS
 
         if family not in SKILLS:
@@ -80,10 +80,18 @@ class WolfVLAEnv(gym.Env):
             raise ValueError(f"unknown instruction mode {instruction_mode!r}; modes are {INSTRUCTION_MODES}")
         if image not in IMAGE_MODES:
             raise ValueError(f"unknown image mode {image!r}; modes are {IMAGE_MODES}")
+        if int(camera_every) != camera_every or camera_every < 1:
+            raise ValueError(f"camera_every is a whole number of control steps >= 1; got {camera_every!r}")
         self.family, self.split, self.horizon, self.distractors = family, split, horizon, distractors
         self.instruction_mode, self.image_mode, self.state_mode = instruction_mode, image, state
         self.start, self.push = start, push
         self.render_mode = render_mode
+        # control steps between ego frames; the steps between repeat the last frame (a camera
+        # at 33.33 / camera_every Hz). The examiner sets it to a policy's own image period
+        # (``Policy.image_every``) so that frames no policy reads are never rendered: the
+        # camera costs most of a step (benchmarks/results/env_speed.md)
+        self.camera_every = int(camera_every)
+        self._last_image = None
         self.time_limit_factor = time_limit_factor
         self.references = references if references is not None else ReferenceCache()
         self.criteria = criteria
@@ -117,6 +125,7 @@ class WolfVLAEnv(gym.Env):
             self.camera.close()
         self.world = World(robot)
         self.camera = EgoCamera(self.world.model) if self.image_mode == "on" else None
+        self._last_image = None
         rng = np.random.default_rng([scene_seed, 7])
         q0, offsets = perturbed_start(robot, reference.q[0], rng, self.start)
         self.world.reset(q0, np.zeros(robot.pin_model.nv))
@@ -190,7 +199,12 @@ class WolfVLAEnv(gym.Env):
     def _observation(self, q: np.ndarray | None = None, v: np.ndarray | None = None) -> dict:
         if q is None:
             q, v = self.world.state()
-        image = self.camera.render(self.world.data) if self.camera is not None else self._black
+        if self.camera is None:
+            image = self._black
+        elif self.steps % self.camera_every == 0 or self._last_image is None:
+            image = self._last_image = self.camera.render(self.world.data)
+        else:  # a copy: gymnasium's users keep what a step returns
+            image = self._last_image.copy()
         return {"state": state_observation(q, v, self.state_mode), "image": image,
                 "instruction": self.instruction}
 
