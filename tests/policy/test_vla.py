@@ -437,3 +437,19 @@ def test_a_dataset_sharing_episodes_encodes_only_its_new_ones(two_scenes, tmp_pa
     manifest = json.loads((third.path / MANIFEST).read_text())
     assert (manifest["episodes_reused"], manifest["episodes_encoded"]) == (1, 1)
     assert np.allclose(third.vision[:].astype(np.float32), first.vision[:].astype(np.float32), atol=1e-2)
+
+
+def test_origin_shifts_train_on_the_tiny_dataset_and_only_with_the_full_state(tiny_vla, tmp_path):
+    """origin_shift_m: the samples read each episode's family and texts and train; the
+    proprioceptive state (no world pose to move) is refused before anything is written."""
+    from wolfvla.policy.vla.train import TrainSettings, train_vla
+
+    dataset, cache = tiny_vla["dataset"], tiny_vla["cache"]
+    small = {**{k: v for k, v in SMALL.items() if k != "image_size"}, "chunk_size": 1, "origin_shift_m": 0.5}
+    train_vla(dataset, tmp_path / "shifted", TrainSettings(steps=2, log_every=1), small, progress=False,
+              cache_dir=cache)
+    assert (tmp_path / "shifted" / "wolfvla_train.json").exists()
+    with pytest.raises(ValueError, match="full state"):
+        train_vla(dataset, tmp_path / "proprio", TrainSettings(steps=1, log_every=1, state="proprio"), small,
+                  progress=False, cache_dir=cache)
+    assert not (tmp_path / "proprio" / "wolfvla_train.json").exists()

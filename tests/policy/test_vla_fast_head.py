@@ -229,11 +229,60 @@ def test_training_samples_read_each_frames_clock():
     samples.frame = np.array([0, 1, 2, 0, 1])
     samples.end = np.array([3, 3, 3, 5, 5])
     samples.state, samples.action = torch.zeros(5, 63), torch.zeros(5, 25)
-    samples.clone = samples.task_estimate = None
+    samples.clone = samples.task_estimate = samples.shifts = None
     samples.choices, samples.choice_count = torch.tensor([[0], [0]]), torch.tensor([1, 1])
     samples.local_episode = torch.tensor([0, 0, 0, 1, 1])
     clock = samples.batch(torch.tensor([2, 3, 4]))[CLOCK]
     assert torch.allclose(clock[:, 0], torch.tensor([2, 0, 1]) * 0.03 / CLOCK_SCALE_S)
+
+
+WALKS = ["Walk <DIST>1.00 m</DIST> to the red box.", "Walk <DIST>2.00 m</DIST> to the red box.",
+         "Walk to the cone <DIST>2.10 m away, 90 degrees left</DIST>.", "Turn <DIST>158 degrees left</DIST>.",
+         "Walk to the cone <DIST>1.60 m away, 30 degrees right</DIST>."]
+
+
+def test_origin_shifts_move_the_start_along_the_tasks_axis_within_its_numbers_range():
+    from wolfvla.policy.vla.origin_shift import OriginShifts
+
+    families = ["walk_forward", "walk_forward", "walk_around", "turn", "walk_around"]
+    shifts = OriginShifts.for_rows(families, WALKS, 0.5)
+    np.testing.assert_allclose(shifts.bounds[:3], [[0.0, 0.5], [-0.5, 0.0], [-0.5, 0.0]])  # the ranges' ends
+    np.testing.assert_allclose(shifts.direction[[0, 1, 2, 4]], [[1, 0], [1, 0], [0, 1], [0.866, -0.5]], atol=1e-3)
+    assert list(shifts.field) == [0, 0, 0, -1, 0] and list(shifts.free) == [False, False, False, True, False]
+    torch.manual_seed(0)
+    rows = np.array([0, 1, 2, 3, 4] * 40)
+    plane, numbers = shifts.draw(rows)
+    s, along = numbers[:, 0] * 5.0, torch.from_numpy(rows != 3)  # the distance's plain value is metres over 5
+    assert torch.allclose(plane[along].norm(dim=1), s[along].abs(), atol=1e-6)  # position and number move alike
+    assert (s[rows == 0] >= 0).all() and (s[rows == 1] <= 0).all() and s.abs().max() <= 0.5 and s.abs().max() > 0.3
+    assert (numbers[rows == 3] == 0).all() and plane[rows == 3].abs().max() > 0.1  # the turn: anywhere, no number
+
+
+def test_a_shifted_sample_keeps_the_goals_offset_and_its_action():
+    from wolfvla.dataset import schema
+    from wolfvla.policy.vla.modeling_wolfvla import NUMERIC_TAGS, numeric_tag_tokens
+    from wolfvla.policy.vla.origin_shift import OriginShifts
+    from wolfvla.policy.vla.samples import CachedSamples
+
+    samples = CachedSamples.__new__(CachedSamples)  # two walk-forward episodes of 2 frames
+    samples.config = small_config(vl_path="none", origin_shift_m=0.5)
+    samples.frame, samples.end = np.array([0, 1, 0, 1]), np.array([2, 2, 4, 4])
+    samples.state, samples.action = torch.randn(4, 63), torch.randn(4, 25)
+    samples.state_scale = torch.full((63,), 0.8)
+    samples.clone = samples.task_estimate = None
+    samples.choices, samples.choice_count = torch.tensor([[0], [1]]), torch.tensor([1, 1])
+    samples.local_episode = torch.tensor([0, 0, 1, 1])
+    samples.numeric = numeric_tag_tokens(WALKS[:2], 0)
+    samples.shifts = OriginShifts.for_rows(["walk_forward"] * 2, WALKS[:2], 0.5)
+    index = torch.tensor([0, 1, 2, 3])
+    batch = samples.batch(index)
+    moved_x = (batch[schema.STATE_KEY][:, 0] - samples.state[index, 0]) * 0.8
+    moved_number = (batch[NUMERIC_TAGS][:, 0, 1] - samples.numeric[[0, 0, 1, 1], 0, 1]) * 5.0
+    assert moved_x.abs().max() > 0.01 and torch.allclose(moved_x, moved_number, atol=1e-5)
+    assert torch.equal(batch[schema.STATE_KEY][:, 2:], samples.state[index, 2:])
+    assert torch.equal(batch[schema.ACTION_KEY][:, 0], samples.action[index])
+    with pytest.raises(ValueError, match="origin_shift_m"):
+        small_config(origin_shift_m=0.5, state_encoding="clone", numeric_tags=False)
 
 
 def test_probe_rungs_differ_only_in_the_settings_they_name():

@@ -123,6 +123,10 @@ class WolfVLAConfig(PreTrainedConfig):
     three seeds; ``benchmarks/results/dagger/clone-early``).
     vision_augmentation (mlp training): perturbed views (crop, shift, colour jitter) cached
     per refresh frame; each sample reads its clean frame or one of them (0: clean only).
+    origin_shift_m (mlp training, raw full state, plain numbers): each sample's episode may
+    seem to have started up to this many metres further back along its task's axis, its
+    world position and its tag's number grown alike, so that only their difference (how
+    far the goal still is) predicts the action (``origin_shift``; 0: off).
     """
 
     n_obs_steps: int = 1
@@ -157,6 +161,7 @@ class WolfVLAConfig(PreTrainedConfig):
     instruction_phrasings: int = 24
     clock: bool = False
     vision_augmentation: int = 0
+    origin_shift_m: float = 0.0
 
     # encoders (frozen) and the vision-language module
     image_size: int = 224
@@ -227,6 +232,12 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError("need num_inference_steps >= 1, vl_refresh_every >= 1, vision_history >= 0")
         if self.hidden_dim % self.num_heads:
             raise ValueError(f"hidden_dim {self.hidden_dim} is not divisible by num_heads {self.num_heads}")
+        if self.origin_shift_m < 0:
+            raise ValueError(f"origin_shift_m must be >= 0, got {self.origin_shift_m}")
+        if self.origin_shift_m and (self.expert != "mlp" or self.state_encoding != "raw" or not self.numeric_tags
+                                    or self.numeric_tag_frequencies):
+            raise ValueError("origin_shift_m moves the raw world pose and the tags' plain numbers together: it needs "
+                             "expert='mlp', state_encoding='raw', numeric_tags=True and numeric_tag_frequencies=0")
         if self.clock and self.expert != "mlp":
             raise ValueError("clock is a setting of the fast head (expert='mlp')")
         if self.expert == "dit" and (self.expert_layers < 2 or self.expert_layers % 2):

@@ -140,6 +140,14 @@ class CachedSamples:
         if config.numeric_tags:
             from wolfvla.policy.vla.modeling_wolfvla import numeric_tag_tokens
             self.numeric = numeric_tag_tokens(list(cache.texts), config.numeric_tag_frequencies)  # per text row
+        self.shifts = None
+        if config.origin_shift_m:
+            if state_mode != "full":
+                raise ValueError("origin_shift_m moves the world pose: it needs the full state (--state full)")
+            from wolfvla.policy.vla.origin_shift import OriginShifts
+            families = dict(zip(table["episode_index"], table["family"]))
+            self.shifts = OriginShifts.for_rows([families[e] for e in order], [texts[e] for e in order],
+                                                config.origin_shift_m)
         self.language_states = torch.from_numpy(np.asarray(cache.language_states))
         self.language_mask = torch.from_numpy(np.asarray(cache.language_mask))
         self.pooled = pooled_vision(cache) if config.expert == "mlp" and config.uses_images else None
@@ -150,6 +158,7 @@ class CachedSamples:
     def normalise(self, stats: dict) -> None:
         """Scale states and actions as the saved preprocessor will (LeRobot's mean/std)."""
         s, a = stats[schema.STATE_KEY], stats[schema.ACTION_KEY]
+        self.state_scale = torch.from_numpy(s["std"].numpy() + NORMALISER_EPS).float()
         self.state = torch.from_numpy((self.raw_state - s["mean"].numpy()) / (s["std"].numpy() + NORMALISER_EPS))
         self.action = torch.from_numpy((self.raw_action - a["mean"].numpy()) / (a["std"].numpy() + NORMALISER_EPS))
 
@@ -207,4 +216,8 @@ class CachedSamples:
             out[CLOCK] = torch.from_numpy(self.frame[i] * schema.CONTROL_PERIOD_S / CLOCK_SCALE_S).float()[:, None]
         if self.task_estimate is not None:
             out[TASK_ESTIMATE] = self.task_estimate[i]
+        if self.shifts is not None:  # the world x, y are the state's first two values (q's base position)
+            plane, numbers = self.shifts.draw(self.local_episode[index].numpy())
+            out[schema.STATE_KEY][:, :2] += plane / self.state_scale[:2]
+            out[NUMERIC_TAGS][:, :, 1] += numbers
         return out
