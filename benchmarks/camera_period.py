@@ -40,7 +40,7 @@ def main() -> None:
     config = get_benchmark(args.preset)
     references = ReferenceCache()
     out = Results("camera_period", "The ego camera at the policy's image period against every step")
-    out.line(f"{args.policy}: reads every {policy.image_every}th frame; {args.preset} protocol")
+    out.line(f"{args.policy}: reads the frame every {policy.image_every} steps; {args.preset} protocol")
     period, totals, same = policy.image_every, {1: 0.0, policy.image_every: 0.0}, True
     for family in args.families:
         spec = next(s for s in episode_specs(config) if s.family == family)
@@ -55,7 +55,7 @@ def main() -> None:
         same &= agree
         out.line(f"{family:16s} {a['steps']:4d} steps  success {a['success']!s:5s}  "
                  f"{'the same record' if agree else 'DIFFERENT: ' + str({k: (a[k], b[k]) for k in ('steps', 'end')})}")
-    out.line(f"wall clock: every step {totals[1]:.1f} s, every {period}th {totals[period]:.1f} s, "
+    out.line(f"wall clock: every step {totals[1]:.1f} s, every {period} steps {totals[period]:.1f} s, "
              f"ratio {totals[1] / totals[period]:.2f} x")
     out.line("every record the same" if same else "RECORDS DIFFER: the period is wrong")
     out.write()

@@ -104,6 +104,9 @@ RUNGS = {r.name: r for r in [
     Rung("default_regression", "wolfvla", {"head": "regression"},
          why="the defaults regressing their one action instead of flowing it (with the clone's inputs regression "
              "got 86.5% against flow's 78.0%)"),
+    Rung("default_task_state", "default_task", {"task_state": True},
+         why="the task path's estimator reads the state too (the goal's offset is where the robot stands against "
+             "where the tags send it), evaluated every step"),
     Rung("default_origin_shift", "wolfvla", {"origin_shift_m": 1.0},
          why="the defaults trained on samples whose start seems up to 1 m further back along the task's axis, "
              "their world position and tag number grown alike: only the goal's remaining distance predicts"),

@@ -107,3 +107,42 @@ def test_cross_fitted_estimates_are_honest_about_what_no_input_predicts(tmp_path
     in_sample = float(np.sqrt(((own[:, 2].numpy() - targets[:, 2]) ** 2).mean()))
     cross = float(np.sqrt(((samples.task_estimate[:, 2].numpy() - targets[:, 2]) ** 2).mean()))
     assert in_sample < 0.7 * cross
+
+
+def test_an_estimator_that_reads_the_state_learns_what_only_the_state_says_and_follows_it_every_step(tmp_path):
+    """task_state: the estimator reads the (normalised) state beside vision and words, so a
+    target that only the state predicts is learnt across plans; closed loop the estimate is
+    recomputed every step from the current state, vision and words kept from the refresh."""
+    torch.manual_seed(0)
+    config = small_config(vl_path="task", task_state=True, task_steps=600, task_folds=5, task_width=32, chunk_size=1)
+    policy = WolfVLAPolicy(config)
+    samples = FakeSamples(config)
+    rng = np.random.default_rng(1)
+    samples.state = torch.zeros(len(samples), 63)
+    samples.state[:, 0] = torch.from_numpy(rng.normal(size=len(samples)).astype(np.float32))  # the base's x
+    samples.task_labels[:, 3] = samples.state[:, 0].numpy()  # what only the state says (goal_x of the base)
+    report = fit_task_path(policy, samples, seed=0, out=tmp_path)
+    assert report["cross_fitted_rmse"]["cos_heading_error"] < 0.6 * report["target_std"]["cos_heading_error"]
+    blind = WolfVLAPolicy(small_config(vl_path="task", task_steps=600, task_folds=5, task_width=32, chunk_size=1))
+    blind_samples = FakeSamples(blind.config)
+    blind_samples.task_labels = samples.task_labels
+    (tmp_path / "blind").mkdir()
+    blind_report = fit_task_path(blind, blind_samples, seed=0, out=tmp_path / "blind")
+    assert blind_report["cross_fitted_rmse"]["cos_heading_error"] > 0.8 * blind_report["target_std"]["cos_heading_error"]
+
+    policy.eval()
+    batch = synthetic_batch(config, b=1)
+    closed = {k: v for k, v in batch.items() if k not in ("action", "action_is_pad")}
+    closed["vision_features"] = closed["vision_features"].mean(dim=(-2, -1))  # as if encoded: pooled cells
+    seen, sample = [], policy._sample
+    policy._sample = lambda condition, context: seen.append(context[0].clone()) or sample(condition, context)
+    encoded = []
+    refresh = policy.vision_language
+    policy.vision_language = lambda *a, **k: encoded.append(1) or refresh(*a, **k)
+    for k in range(3):  # one refresh (vl_refresh_every = 3), three states
+        state = closed["observation.state"].clone()
+        state[..., 0] += k
+        policy.select_action({**closed, "observation.state": state})
+    assert len(encoded) == 1 and not torch.equal(seen[0], seen[1]) and not torch.equal(seen[1], seen[2])
+    with pytest.raises(ValueError, match="task_state"):
+        small_config(task_state=True)

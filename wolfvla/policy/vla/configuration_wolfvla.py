@@ -123,6 +123,11 @@ class WolfVLAConfig(PreTrainedConfig):
     three seeds; ``benchmarks/results/dagger/clone-early``).
     vision_augmentation (mlp training): perturbed views (crop, shift, colour jitter) cached
     per refresh frame; each sample reads its clean frame or one of them (0: clean only).
+    task_state (``vl_path="task"``): the estimator reads the state too (normalised as the
+    head reads it), so that it can work out how far the goal still is from where the robot
+    stands, not only from what the camera shows; closed loop it is then evaluated every step
+    on the current state (vision and words as of the last refresh). Without it the estimate
+    of the goal's offset missed by 0.30 m (cross-fitted, on `small`), a step's length.
     origin_shift_m (mlp training, raw full state, plain numbers): each sample's episode may
     seem to have started up to this many metres further back along its task's axis, its
     world position and its tag's number grown alike, so that only their difference (how
@@ -157,6 +162,7 @@ class WolfVLAConfig(PreTrainedConfig):
     task_width: int = 256
     task_folds: int = 5
     task_steps: int = 1500
+    task_state: bool = False
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
     clock: bool = False
@@ -232,6 +238,8 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError("need num_inference_steps >= 1, vl_refresh_every >= 1, vision_history >= 0")
         if self.hidden_dim % self.num_heads:
             raise ValueError(f"hidden_dim {self.hidden_dim} is not divisible by num_heads {self.num_heads}")
+        if self.task_state and (self.expert != "mlp" or self.vl_path != "task"):
+            raise ValueError("task_state is a setting of the task estimator (expert='mlp', vl_path='task')")
         if self.origin_shift_m < 0:
             raise ValueError(f"origin_shift_m must be >= 0, got {self.origin_shift_m}")
         if self.origin_shift_m and (self.expert != "mlp" or self.state_encoding != "raw" or not self.numeric_tags

@@ -125,29 +125,35 @@ class TaskEstimator(nn.Module):
     Trained apart from the head (``task_path.fit_task_path``): the head's loss never shapes it."""
 
     def __init__(self, vision_channels: int | None, frames: int, language_dim: int, numeric_dim: int,
-                 width: int):
+                 width: int, state_dim: int = 0):
         super().__init__()
-        self.arguments = (vision_channels, frames, language_dim, numeric_dim, width)  # a fresh twin's
+        self.arguments = (vision_channels, frames, language_dim, numeric_dim, width, state_dim)  # a fresh twin's
         # each frame's 1280 pooled channels and the 384 word values projected to a few
         # first: the regression then costs a fifth of a full-width first layer
         self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Linear(vision_channels, TASK_PROJECTION)) \
             if vision_channels else None
         self.words = nn.Linear(language_dim, TASK_PROJECTION)
-        inputs = TASK_PROJECTION * (1 + (frames if vision_channels else 0)) + numeric_dim
+        inputs = TASK_PROJECTION * (1 + (frames if vision_channels else 0)) + numeric_dim + state_dim
         self.net = nn.Sequential(nn.Linear(inputs, width), nn.ReLU(), nn.Linear(width, width), nn.ReLU(),
                                  nn.Linear(width, TASK_DIM))
 
     def forward(self, vision: Tensor | None, language: Tensor, language_mask: Tensor,
-                numeric: Tensor | None) -> Tensor:
-        return self.from_pooled(vision, masked_mean(language, language_mask), numeric)
+                numeric: Tensor | None, state: Tensor | None = None) -> Tensor:
+        return self.from_pooled(vision, masked_mean(language, language_mask), numeric, state)
 
-    def from_pooled(self, vision: Tensor | None, words: Tensor, numeric: Tensor | None) -> Tensor:
-        """The estimate from the words already averaged ([B, 384]: fitting reads them per text)."""
+    def from_pooled(self, vision: Tensor | None, words: Tensor, numeric: Tensor | None,
+                    state: Tensor | None = None) -> Tensor:
+        """The estimate from the words already averaged ([B, 384]: fitting reads them per text);
+        ``state`` (normalised) for an estimator built with ``state_dim``."""
         parts = [self.words(words)]
         if self.vision is not None:
             parts.append(self.vision(vision).flatten(1))
         if numeric is not None:
             parts.append(numeric)
+        if self.arguments[-1]:
+            if state is None:
+                raise ValueError("this task estimator reads the state (task_state=True): pass it")
+            parts.append(state.float())
         return self.net(torch.cat(parts, dim=-1))
 
 

@@ -27,7 +27,7 @@ from lerobot.utils.constants import ACTION, OBS_STATE
 from wolfvla.policy.vla import flow
 from wolfvla.robot.rh5_constants import CONTROL_PERIOD_S
 from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
-from wolfvla.policy.vla.fast_head import TASK_DIM, FlowMLP, TaskEstimator, VisionLanguageSummary
+from wolfvla.policy.vla.fast_head import TASK_DIM, FlowMLP, TaskEstimator, VisionLanguageSummary, masked_mean
 from wolfvla.policy.vla.networks import ActionExpert, VisionLanguageTokens
 
 VISION_CHANNELS, LANGUAGE_DIM = 1280, 384
@@ -145,7 +145,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
             condition += 4 * numeric_dim
         if config.vl_path == "task":
             self.task = TaskEstimator(VISION_CHANNELS if config.uses_images else None, len(config.frame_offsets),
-                                      LANGUAGE_DIM, 4 * numeric_dim if numeric_dim else 0, config.task_width)
+                                      LANGUAGE_DIM, 4 * numeric_dim if numeric_dim else 0, config.task_width,
+                                      state_dim if config.task_state else 0)
         elif config.vl_path != "none":
             self.summary = VisionLanguageSummary(config.vl_path if config.vl_path in ("wide", "variational")
                                                  else "narrow",
@@ -177,7 +178,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
     def reset(self):
         """Start of an episode: the VL tokens, frame history and action queue are cleared."""
         self._step = self._refreshed_at = 0
-        self._context = None
+        self._context = self._task_inputs = None  # task_state: the last refresh's vision and words
         self._frames: deque = deque(maxlen=self.config.vision_history * self.config.vision_history_gap + 1)
         self._queue: deque = deque()
         self._ensemble: deque = deque(maxlen=self.config.chunk_size)
@@ -223,6 +224,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
         if self._context is None or self._step - self._refreshed_at >= self.config.vl_refresh_every:
             self._context = self.vision_language(batch, history=self._frames)
             self._refreshed_at = self._step
+        elif self._task_inputs is not None:  # task_state: the estimate follows the state every step
+            self._context = (self._estimate(*self._task_inputs, batch), None)
         condition = self._condition(batch)  # its clock (clock=True): the steps since reset, before this one
         self._step += 1
         chunk = self._sample(condition, self._context)
@@ -325,12 +328,21 @@ class WolfVLAPolicy(PreTrainedPolicy):
 
     def estimate_task(self, vision: Tensor | None, language: Tensor, language_mask: Tensor, batch: dict) -> Tensor:
         """``vl_path="task"``: the estimator's [B, 4] (standardised) from pooled vision [B, F, C],
-        the instruction's token states and the tags' numbers standardised as the head reads them."""
+        the instruction's token states, the tags' numbers standardised as the head reads them
+        (and, with ``task_state``, the state; the pooled vision and words are then kept for
+        the steps until the next refresh)."""
+        vision = vision.float() if vision is not None else None
+        words = masked_mean(language.float(), language_mask.bool())
+        if self.config.task_state and not self.training:
+            self._task_inputs = (vision, words)
+        return self._estimate(vision, words, batch)
+
+    def _estimate(self, vision: Tensor | None, words: Tensor, batch: dict) -> Tensor:
         numeric = None
         if self.config.numeric_tags:
             numeric = (self._numeric(batch).flatten(1).float() - self.numeric_mean) / self.numeric_std
-        return self.task(vision.float() if vision is not None else None, language.float(), language_mask.bool(),
-                         numeric)
+        state = self._state(batch) if self.config.task_state else None
+        return self.task.from_pooled(vision, words, numeric, state)
 
     def _encode_frames(self, images: Tensor, history: deque | None) -> Tensor:
         """[B, F, C, h, w]: a stacked frame history (training) or this frame plus the buffered ones."""

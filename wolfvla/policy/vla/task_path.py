@@ -62,12 +62,14 @@ class EstimatorInputs:
         self.numeric = None
         if policy.config.numeric_tags:
             self.numeric = (samples.numeric.flatten(1).float() - policy.numeric_mean) / policy.numeric_std
+        self.state = samples.state.float() if policy.config.task_state else None  # normalised, as the head's
 
     def __call__(self, estimator, index: torch.Tensor) -> torch.Tensor:
         text = self.text[index]
         vision = self.pooled[self.vision_rows[index]] if self.vision_rows is not None else None
         return estimator.from_pooled(vision, self.words[text],
-                                     self.numeric[text] if self.numeric is not None else None)
+                                     self.numeric[text] if self.numeric is not None else None,
+                                     self.state[index] if self.state is not None else None)
 
 
 def _fit(inputs: EstimatorInputs, estimator, frames: np.ndarray, targets: torch.Tensor, steps: int,
