@@ -116,6 +116,15 @@ RUNGS = {r.name: r for r in [
     Rung("default_free_nats", "wolfvla", {"vl_free_nats": 2.0},
          why="the defaults with the summary's first 2 nats free (the family is ln 7 = 1.95; a plan of small ln 140 = "
              "4.9): on small the priced summary collapses to 0 nats"),
+    Rung("regression_task_state", "default_regression", {"vl_path": "task", "task_state": True},
+         why="the regressing defaults with vision, language and numbers reaching the head as the task estimator's "
+             "goal offset, the estimator reading the state too"),
+    Rung("regression_task_long", "regression_task_state", {"task_steps": 12000},
+         why="the same with the estimator fitted 12,000 steps instead of 1500 (the goal's offset to a few cm, the "
+             "heading error to a few degrees: walk-around ends within 15 degrees)"),
+    Rung("regression_origin_shift", "default_regression", {"origin_shift_m": 1.0},
+         why="the regressing defaults trained on samples whose start seems up to 1 m further back along the task's "
+             "axis"),
     # the defaults until 2026-12-22 flowed a chunk of 16; the rungs measured on them keep their names
     Rung("wolfvla_chunk16", "wolfvla", {"chunk_size": 16},
          why="the defaults with a chunk of 16 per query (GR00T's H; the defaults until 2026-12-22)"),

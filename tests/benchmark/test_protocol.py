@@ -171,6 +171,8 @@ def test_the_camera_renders_at_the_policys_image_period(references, monkeypatch)
         run_episode(policy, spec, get_benchmark("tiny"), references)
     images = [args[0]["image"] for _, args, _ in policy.seen]
     assert made[-1]["camera_every"] == 3 and made[-1]["image"] == "on"
+    full = run_episode(SpyPolicy(), spec, get_benchmark("tiny"), references)
+    assert full["camera_every"] == 1  # the record says how often the camera ran
     np.testing.assert_array_equal(images[1], images[2])  # steps 0 and 1 (reset's frame is step 0 too)
     np.testing.assert_array_equal(images[2], images[3])
     blind = ThirdFrames()

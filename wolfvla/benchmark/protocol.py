@@ -256,7 +256,7 @@ def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: 
         "episode": spec.index, "key": spec.key, "task_seed": episode.task_seed, "scene_seed": spec.scene_seed,
         "success": bool(info["is_success"]), "soft_success": tracker.soft_success, "fell": bool(tracker.fell),
         "goal_counted_at": tracker.goal_counted_at, "end": tracker.end_state(),  # why an upright one failed
-        "steps": env.steps, "reference_steps": reference.knots,
+        "steps": env.steps, "reference_steps": reference.knots, "camera_every": env.camera_every,
         "reference_id": reference.id, "params": task.params, "n_distractors": len(task.scene.distractors),
         "target": f"{task.scene.target.colour} {task.scene.target.type}", "instruction": env.instruction,
         "start": episode.start, "pushes": len(episode.pushes),
