@@ -127,11 +127,16 @@ class WolfVLAConfig(PreTrainedConfig):
     head reads it), so that it can work out how far the goal still is from where the robot
     stands, not only from what the camera shows; closed loop it is then evaluated every step
     on the current state (vision and words as of the last refresh). Without it the estimate
-    of the goal's offset missed by 0.30 m (cross-fitted, on `small`), a step's length.
+    of the goal's offset missed by 0.30 m (cross-fitted, on `small`), a step's length, and
+    the flowing default got 55.8% over the seven tasks; with it 0.16 m and 61.8%, and with
+    ``head="regression"`` too 74.6%, level with the clone (seed 0;
+    ``benchmarks/results/small/vla_small.md``).
     origin_shift_m (mlp training, raw full state, plain numbers): each sample's episode may
     seem to have started up to this many metres further back along its task's axis, its
     world position and its tag's number grown alike, so that only their difference (how
-    far the goal still is) predicts the action (``origin_shift``; 0: off).
+    far the goal still is) predicts the action (``origin_shift``; 0: off). On `small` it did
+    not help (1.0 m: 56.4% over the seven tasks against 57.2%; walk-forward still stops a
+    step short).
     """
 
     n_obs_steps: int = 1
