@@ -1,10 +1,11 @@
 """``origin_shift_m``: training samples whose episode seems to have started elsewhere.
 
 Why: the default reads the raw world pose and the tags' numbers, and what a walk needs is
-their difference (how far the goal still is). With 20 plans per family the head learns a
-stop for each training distance instead of that difference (on `small` it stops a step
-short at the evaluation distances between the training ones, where the clone, handed the
-offset, does not: ``benchmarks/results/small/vla_small.md``). Locomotion on this ground
+their difference (how far the goal still is). On `small` it stops a step short where the
+clone, handed the offset, does not; the guess this tests is that with 20 plans per family
+the head learns a stop for each training distance instead of the difference. It did not
+bear out: with 1 m of shifts walk-forward still stopped short, 56.4% over the seven tasks
+against 57.2% (``benchmarks/results/small/vla_small.md``). Locomotion on this ground
 does not change when the start moves along the task's own axis, so a sample may say the
 robot started ``s`` metres behind where it did, and its goal ``s`` metres further: its
 world position and its number both grow by ``s`` and the action stays the same. The head
