@@ -122,6 +122,9 @@ RUNGS = {r.name: r for r in [
     Rung("regression_task_long", "regression_task_state", {"task_steps": 12000},
          why="the same with the estimator fitted 12,000 steps instead of 1500 (the goal's offset to a few cm, the "
              "heading error to a few degrees: walk-around ends within 15 degrees)"),
+    Rung("regression_task_state_blind", "regression_task_state", {}, image=False,
+         why="the same with the camera off: the estimator reads words, numbers and the state only (does vision "
+             "keep it from carrying to unseen plans?)"),
     Rung("regression_origin_shift", "default_regression", {"origin_shift_m": 1.0},
          why="the regressing defaults trained on samples whose start seems up to 1 m further back along the task's "
              "axis"),
