@@ -128,6 +128,7 @@ class TaskEstimator(nn.Module):
                  width: int, state_dim: int = 0):
         super().__init__()
         self.arguments = (vision_channels, frames, language_dim, numeric_dim, width, state_dim)  # a fresh twin's
+        self.reads_state = bool(state_dim)
         # each frame's 1280 pooled channels and the 384 word values projected to a few
         # first: the regression then costs a fifth of a full-width first layer
         self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Linear(vision_channels, TASK_PROJECTION)) \
@@ -136,10 +137,6 @@ class TaskEstimator(nn.Module):
         inputs = TASK_PROJECTION * (1 + (frames if vision_channels else 0)) + numeric_dim + state_dim
         self.net = nn.Sequential(nn.Linear(inputs, width), nn.ReLU(), nn.Linear(width, width), nn.ReLU(),
                                  nn.Linear(width, TASK_DIM))
-
-    def forward(self, vision: Tensor | None, language: Tensor, language_mask: Tensor,
-                numeric: Tensor | None, state: Tensor | None = None) -> Tensor:
-        return self.from_pooled(vision, masked_mean(language, language_mask), numeric, state)
 
     def from_pooled(self, vision: Tensor | None, words: Tensor, numeric: Tensor | None,
                     state: Tensor | None = None) -> Tensor:
@@ -150,7 +147,7 @@ class TaskEstimator(nn.Module):
             parts.append(self.vision(vision).flatten(1))
         if numeric is not None:
             parts.append(numeric)
-        if self.arguments[-1]:
+        if self.reads_state:
             if state is None:
                 raise ValueError("this task estimator reads the state (task_state=True): pass it")
             parts.append(state.float())

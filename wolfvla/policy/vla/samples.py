@@ -158,8 +158,9 @@ class CachedSamples:
     def normalise(self, stats: dict) -> None:
         """Scale states and actions as the saved preprocessor will (LeRobot's mean/std)."""
         s, a = stats[schema.STATE_KEY], stats[schema.ACTION_KEY]
-        self.state_scale = torch.from_numpy(s["std"].numpy() + NORMALISER_EPS).float()
-        self.state = torch.from_numpy((self.raw_state - s["mean"].numpy()) / (s["std"].numpy() + NORMALISER_EPS))
+        scale = s["std"].numpy() + NORMALISER_EPS
+        self.state_scale = torch.from_numpy(scale).float()  # origin shifts move the world x, y in these units
+        self.state = torch.from_numpy((self.raw_state - s["mean"].numpy()) / scale)
         self.action = torch.from_numpy((self.raw_action - a["mean"].numpy()) / (a["std"].numpy() + NORMALISER_EPS))
 
     def __len__(self) -> int:
