@@ -125,6 +125,14 @@ RUNGS = {r.name: r for r in [
     Rung("regression_task_state_blind", "regression_task_state", {}, image=False,
          why="the same with the camera off: the estimator reads words, numbers and the state only (does vision "
              "keep it from carrying to unseen plans?)"),
+    Rung("regression_task_polar", "regression_task_state", {"task_frame": "polar", "task_state": False},
+         why="the same with the estimator saying where the goal is in the world frame the episode starts in, as "
+             "range, bearing and heading (from words, numbers and image, no state), and the state's pose moving it "
+             "into the base frame (geometry, not learnt): walk-around ended 0.29 m from its goal, the estimate "
+             "carrying badly to unseen plans"),
+    Rung("regression_task_polar_blind", "regression_task_polar", {}, image=False,
+         why="the same with the camera off: the polar estimator fitted with the image misses by 0.26 m (x), "
+             "without it by 0.08 m (cross-fitted; the scene names the plan, the words and numbers carry the goal)"),
     Rung("regression_origin_shift", "default_regression", {"origin_shift_m": 1.0},
          why="the regressing defaults trained on samples whose start seems up to 1 m further back along the task's "
              "axis"),

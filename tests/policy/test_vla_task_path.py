@@ -77,6 +77,7 @@ class FakeSamples:
         self.numeric = torch.zeros(1, 4, 2 * config.numeric_tag_frequencies + 2)
         self.frames_per_row = len(config.frame_offsets)
         self.task_estimate = None
+        self.state_mean, self.state_scale = torch.zeros(63), torch.ones(63)  # the normaliser's, as training's
 
     def __len__(self) -> int:
         return len(self.plan)
@@ -146,3 +147,110 @@ def test_an_estimator_that_reads_the_state_learns_what_only_the_state_says_and_f
     assert len(encoded) == 1 and not torch.equal(seen[0], seen[1]) and not torch.equal(seen[1], seen[2])
     with pytest.raises(ValueError, match="task_state"):
         small_config(task_state=True)
+
+
+def _poses(n: int, rng) -> np.ndarray:
+    """[n, 63] full states at random places and headings on the floor, a little tilted."""
+    state = np.zeros((n, 63))
+    state[:, :2] = rng.uniform(-1.0, 2.0, size=(n, 2))
+    state[:, 2] = 0.9
+    yaw, roll = rng.uniform(-np.pi, np.pi, size=n), rng.normal(scale=0.05, size=n)
+    state[:, 3] = np.sin(roll / 2) * np.cos(yaw / 2)  # quaternion (x, y, z, w) of yaw after roll
+    state[:, 4] = -np.sin(roll / 2) * np.sin(yaw / 2)
+    state[:, 5] = np.cos(roll / 2) * np.sin(yaw / 2)
+    state[:, 6] = np.cos(roll / 2) * np.cos(yaw / 2)
+    return state
+
+
+def test_the_world_frame_is_moved_into_the_base_frame_as_the_clone_does():
+    """task_frame=world: the network's world-frame goal goes through the (normalised) state's
+    own pose, and comes out as goal_in_base_frame of the raw state."""
+    from wolfvla.policy.clone.processor_clone import Goal, goal_in_base_frame
+    from wolfvla.policy.vla.fast_head import TaskEstimator
+
+    rng = np.random.default_rng(0)
+    raw = _poses(50, rng)
+    goal = Goal("walk_around", 1.2, -0.7, 0.9, 0.0)
+    mean, scale = rng.normal(size=63), rng.uniform(0.5, 2.0, size=63)
+    estimator = TaskEstimator(None, 1, 384, 0, 8, frame="world")
+    target_mean, target_std = rng.normal(size=TASK_DIM), rng.uniform(0.5, 2.0, size=TASK_DIM)
+    estimator.set_statistics(torch.tensor(mean[:7]), torch.tensor(scale[:7]), torch.tensor(target_mean),
+                             torch.tensor(target_std))
+    world = torch.tensor([[goal.x, goal.y, np.sin(goal.heading), np.cos(goal.heading)]], dtype=torch.float64)
+    normalised = torch.from_numpy((raw - mean) / scale)
+    moved = estimator.double().into_base_frame(world.expand(len(raw), -1), normalised)
+    np.testing.assert_allclose(moved.numpy(), goal_in_base_frame(raw, goal), atol=1e-5)  # float32 buffers
+
+
+def test_a_polar_goal_is_the_range_and_bearing_the_clone_parses():
+    """task_frame=polar: (range before its softplus, bearing, heading) becomes the Cartesian
+    goal the clone parses from a walk-around instruction (range less the standoff, bearing =
+    heading); a range is never negative."""
+    from wolfvla.policy.clone.processor_clone import Goal
+    from wolfvla.policy.vla.fast_head import cartesian_goal
+    from wolfvla.scene.tasks import STANDOFF
+
+    goal = Goal.from_instruction("Go to the blue box; it is <DIST>2.82 m away, 144 degrees left</DIST>.")
+    r = 2.82 - STANDOFF
+    polar = torch.tensor([[np.log(np.expm1(r)), np.radians(144.0), np.radians(144.0)]], dtype=torch.float64)
+    np.testing.assert_allclose(cartesian_goal(polar)[0].numpy(),
+                               [goal.x, goal.y, np.sin(goal.heading), np.cos(goal.heading)], atol=1e-9)
+    behind = cartesian_goal(torch.tensor([[-5.0, 0.0, 0.0]]))  # a range can only shrink to zero
+    assert 0.0 < behind[0, 0] < 0.01
+
+
+@pytest.mark.parametrize("frame", ["world", "polar"])
+def test_a_world_frame_estimator_carries_one_goal_to_every_pose_where_a_base_frame_one_cannot(tmp_path, frame):
+    """One goal for every plan, the robot at random poses: in the world frame (Cartesian or
+    polar) it is a constant (learnt across plans at once); in the base frame it moves with a
+    pose the estimator does not read. Closed loop the world-frame estimate follows the state
+    every step."""
+    torch.manual_seed(0)
+    rng = np.random.default_rng(0)
+    raw = None
+    reports = {}
+    for name in (frame, "base"):
+        config = small_config(vl_path="task", task_frame=name, task_steps=400, task_folds=5, task_width=32,
+                              chunk_size=1)
+        policy = WolfVLAPolicy(config)
+        samples = FakeSamples(config)
+        if raw is None:
+            from wolfvla.policy.clone.processor_clone import Goal, goal_in_base_frame
+
+            raw = _poses(len(samples), rng)
+            labels = goal_in_base_frame(raw, Goal("walk_around", 1.5, 0.5, 0.8, 0.0)).astype(np.float32)
+        samples.task_labels = labels
+        samples.state = torch.from_numpy(raw).float()  # normalised with mean 0, scale 1 (FakeSamples)
+        samples.pooled = samples.pooled[:1].expand(len(samples), -1)  # one scene: the pose is all that varies
+        (tmp_path / name).mkdir()
+        reports[name] = fit_task_path(policy, samples, seed=0, out=tmp_path / name)
+    world, base = reports[frame]["cross_fitted_rmse"], reports["base"]["cross_fitted_rmse"]
+    spread = reports[frame]["target_std"]
+    assert world["goal_x_m"] < 0.1 * spread["goal_x_m"] and world["sin_heading_error"] < 0.1 * spread["sin_heading_error"]
+    assert base["goal_x_m"] > 0.8 * spread["goal_x_m"]
+
+    world_policy = WolfVLAPolicy(small_config(vl_path="task", task_frame=frame, task_width=32, chunk_size=1))
+    world_policy.eval()
+    batch = synthetic_batch(world_policy.config, b=1)
+    closed = {k: v for k, v in batch.items() if k not in ("action", "action_is_pad")}
+    closed["vision_features"] = closed["vision_features"].mean(dim=(-2, -1))
+    seen, sample = [], world_policy._sample
+    world_policy._sample = lambda condition, context: seen.append(context[0].clone()) or sample(condition, context)
+    for k in range(3):  # one refresh (vl_refresh_every = 3), three states
+        state = closed["observation.state"].clone()
+        state[..., 0] += k
+        world_policy.select_action({**closed, "observation.state": state})
+    assert not torch.equal(seen[0], seen[1]) and not torch.equal(seen[1], seen[2])
+
+
+def test_task_frame_is_checked():
+    with pytest.raises(ValueError, match="task_frame"):
+        small_config(task_frame="world")  # not the task path
+    with pytest.raises(ValueError, match="task_frame"):
+        small_config(vl_path="task", task_frame="start")
+    from lerobot.configs.types import FeatureType, PolicyFeature
+
+    config = small_config(vl_path="task", task_frame="world")
+    config.input_features["observation.state"] = PolicyFeature(FeatureType.STATE, (59,))  # proprio: no world pose
+    with pytest.raises(ValueError, match="full state"):
+        WolfVLAPolicy(config)

@@ -31,6 +31,7 @@ EXPERTS = ("mlp", "dit")
 HEADS = ("flow", "regression")
 STATE_ENCODINGS = ("raw", "clone")
 VL_PATHS = ("none", "wide", "narrow", "gated", "variational", "task")
+TASK_FRAMES = ("base", "world", "polar")  # the task estimator's (fast_head.TaskEstimator)
 FILMS = ("time+condition", "time", "none")
 STATE_CONDITIONING = ("token", "token+adaln")
 TIME_SCHEDULES = ("beta", "uniform")
@@ -131,6 +132,14 @@ class WolfVLAConfig(PreTrainedConfig):
     the flowing default got 55.8% over the seven tasks; with it 0.16 m and 61.8%, and with
     ``head="regression"`` too 74.6%, level with the clone (seed 0;
     ``benchmarks/results/small/vla_small.md``).
+    task_frame (``vl_path="task"``): ``base`` (the estimator's network gives the base-frame
+    offsets itself), ``world`` (it gives the goal in the world frame the episode starts in, a
+    constant of the episode, as x, y and heading, and the state's pose moves it into the base
+    frame: the rotation is geometry, not learnt) or ``polar`` (the same with the goal as
+    range, bearing and heading, each a linear function of a tag's number). Not the state's
+    input: ``task_state`` says whether the network reads it too. ``world`` and ``polar`` need
+    the full state; closed loop their estimate follows the state every step, vision and words
+    as of the last refresh.
     origin_shift_m (mlp training, raw full state, plain numbers): each sample's episode may
     seem to have started up to this many metres further back along its task's axis, its
     world position and its tag's number grown alike, so that only their difference (how
@@ -168,6 +177,7 @@ class WolfVLAConfig(PreTrainedConfig):
     task_folds: int = 5
     task_steps: int = 1500
     task_state: bool = False
+    task_frame: str = "base"
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
     clock: bool = False
@@ -245,6 +255,10 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError(f"hidden_dim {self.hidden_dim} is not divisible by num_heads {self.num_heads}")
         if self.task_state and (self.expert != "mlp" or self.vl_path != "task"):
             raise ValueError("task_state is a setting of the task estimator (expert='mlp', vl_path='task')")
+        if self.task_frame not in TASK_FRAMES:
+            raise ValueError(f"task_frame must be one of {TASK_FRAMES}, got {self.task_frame!r}")
+        if self.task_frame != "base" and (self.expert != "mlp" or self.vl_path != "task"):
+            raise ValueError("task_frame is a setting of the task estimator (expert='mlp', vl_path='task')")
         if self.origin_shift_m < 0:
             raise ValueError(f"origin_shift_m must be >= 0, got {self.origin_shift_m}")
         if self.origin_shift_m and (self.expert != "mlp" or self.state_encoding != "raw" or not self.numeric_tags

@@ -35,6 +35,7 @@ from __future__ import annotations
 import torch
 from torch import Tensor, nn
 
+from wolfvla.policy.vla.configuration_wolfvla import TASK_FRAMES
 from wolfvla.policy.vla.networks import sinusoidal
 
 TIME_DIM = 64
@@ -111,6 +112,8 @@ class VisionLanguageSummary(nn.Module):
 
 TASK_DIM = 4  # the goal's offset in the base frame (x, y) and the heading error's sine and cosine
 TASK_PROJECTION = 32
+POSE_DIM = 7  # the full state's world pose: x, y, z and the quaternion (x, y, z, w)
+POLAR_DIM = 3  # frame="polar": the goal's range, bearing and heading in the world frame
 
 
 class TaskEstimator(nn.Module):
@@ -122,13 +125,31 @@ class TaskEstimator(nn.Module):
 
     Inputs: each refresh frame's pooled cells (LayerNorm, projected), the instruction's
     masked-mean token states (projected) and the tags' numbers (standardised as the head's).
-    Trained apart from the head (``task_path.fit_task_path``): the head's loss never shapes it."""
+    Trained apart from the head (``task_path.fit_task_path``): the head's loss never shapes it.
+
+    ``frame="world"`` or ``"polar"``: the network says where the goal is in the world frame
+    the episode starts in (a constant of the episode), and the state's own pose (x, y and the
+    yaw of its quaternion, the first 7 of the full state) moves it into the base frame, as
+    ``processor_clone.goal_in_base_frame`` does: the rotation is geometry, not learnt.
+    ``world`` gives the goal as [x, y, sin, cos of the heading]; ``polar`` as its range,
+    bearing and heading (radians), whose Cartesian form is then computed: a tag's numbers
+    are a range and an angle, so each is then a linear function of one number (the words
+    telling which, and its side), where ``x = r cos(theta)`` is a curve that an MLP fitted on
+    twenty walk-around plans carries badly to an unseen one (cross-fitted on `small`:
+    walk-around's goal missed by 1.03 m in ``world``). The training statistics that undo the
+    state's normalisation and standardise the output travel as buffers (``set_statistics``).
+    """
 
     def __init__(self, vision_channels: int | None, frames: int, language_dim: int, numeric_dim: int,
-                 width: int, state_dim: int = 0):
+                 width: int, state_dim: int = 0, frame: str = "base"):
         super().__init__()
-        self.arguments = (vision_channels, frames, language_dim, numeric_dim, width, state_dim)  # a fresh twin's
-        self.reads_state = bool(state_dim)
+        if frame not in TASK_FRAMES:
+            raise ValueError(f"frame must be one of {TASK_FRAMES}, got {frame!r}")
+        self.arguments = (vision_channels, frames, language_dim, numeric_dim, width, state_dim, frame)  # a twin's
+        self.reads_state, self.frame = bool(state_dim), frame
+        for name, size in (("pose_mean", POSE_DIM), ("pose_std", POSE_DIM), ("target_mean", TASK_DIM),
+                           ("target_std", TASK_DIM)):
+            self.register_buffer(name, torch.zeros(size) if name.endswith("mean") else torch.ones(size))
         # each frame's 1280 pooled channels and the 384 word values projected to a few
         # first: the regression then costs a fifth of a full-width first layer
         self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Linear(vision_channels, TASK_PROJECTION)) \
@@ -136,22 +157,63 @@ class TaskEstimator(nn.Module):
         self.words = nn.Linear(language_dim, TASK_PROJECTION)
         inputs = TASK_PROJECTION * (1 + (frames if vision_channels else 0)) + numeric_dim + state_dim
         self.net = nn.Sequential(nn.Linear(inputs, width), nn.ReLU(), nn.Linear(width, width), nn.ReLU(),
-                                 nn.Linear(width, TASK_DIM))
+                                 nn.Linear(width, POLAR_DIM if frame == "polar" else TASK_DIM))
+
+    @property
+    def needs_state(self) -> bool:
+        """Whether ``from_pooled`` needs the state (to read it, or to move the goal by its pose)."""
+        return self.reads_state or self.frame != "base"
+
+    def set_statistics(self, pose_mean: Tensor, pose_std: Tensor, target_mean: Tensor, target_std: Tensor) -> None:
+        """Training's: the normaliser's mean and scale of the state's first 7 (x, y, z and the
+        quaternion) and the targets' mean and spread (the world and polar frames read them)."""
+        with torch.no_grad():
+            for buffer, value in ((self.pose_mean, pose_mean), (self.pose_std, pose_std),
+                                  (self.target_mean, target_mean), (self.target_std, target_std)):
+                buffer.copy_(torch.as_tensor(value, dtype=buffer.dtype))
 
     def from_pooled(self, vision: Tensor | None, words: Tensor, numeric: Tensor | None,
                     state: Tensor | None = None) -> Tensor:
-        """The estimate from the words already averaged ([B, 384]: fitting reads them per text);
-        ``state`` (normalised) for an estimator built with ``state_dim``."""
+        """The estimate (standardised) from the words already averaged ([B, 384]: fitting reads
+        them per text); ``state`` (normalised) when ``needs_state``."""
+        if self.needs_state and state is None:
+            raise ValueError(f"this task estimator reads the state (task_state=True or frame={self.frame!r}): pass it")
         parts = [self.words(words)]
         if self.vision is not None:
             parts.append(self.vision(vision).flatten(1))
         if numeric is not None:
             parts.append(numeric)
         if self.reads_state:
-            if state is None:
-                raise ValueError("this task estimator reads the state (task_state=True): pass it")
             parts.append(state.float())
-        return self.net(torch.cat(parts, dim=-1))
+        out = self.net(torch.cat(parts, dim=-1))
+        if self.frame == "base":
+            return out
+        if self.frame == "polar":
+            out = cartesian_goal(out)
+        return (self.into_base_frame(out, state.float()) - self.target_mean) / self.target_std
+
+    def into_base_frame(self, goal: Tensor, state: Tensor) -> Tensor:
+        """[B, 4] world-frame goals (x, y, sin, cos of the heading) as the base frame of each
+        (normalised) state sees them: offset (x, y) and the heading error's sine and cosine."""
+        pose = state[:, :POSE_DIM] * self.pose_std + self.pose_mean
+        qx, qy, qz, qw = pose[:, 3], pose[:, 4], pose[:, 5], pose[:, 6]
+        yaw = torch.atan2(2 * (qw * qz + qx * qy), 1 - 2 * (qy * qy + qz * qz))
+        c, s = torch.cos(yaw), torch.sin(yaw)
+        dx, dy = goal[:, 0] - pose[:, 0], goal[:, 1] - pose[:, 1]
+        sin_goal, cos_goal = goal[:, 2], goal[:, 3]
+        return torch.stack([c * dx + s * dy, -s * dx + c * dy, sin_goal * c - cos_goal * s,
+                            cos_goal * c + sin_goal * s], dim=-1)
+
+
+def cartesian_goal(polar: Tensor) -> Tensor:
+    """[B, 3] goals as (range before a softplus, bearing, heading) -> [B, 4] (x, y, sin, cos of
+    the heading). The softplus keeps the range positive: with a signed range the fit took
+    (-r, bearing - pi) for the walk-arounds behind the robot and (r, bearing) for those ahead,
+    exact on the training plans and a jump at 90 degrees between them (cross-fitted on
+    `small`, walk-around's goal still missed by 1.04 m)."""
+    raw_range, bearing, heading = polar.unbind(-1)
+    r = nn.functional.softplus(raw_range)
+    return torch.stack([r * torch.cos(bearing), r * torch.sin(bearing), torch.sin(heading), torch.cos(heading)], -1)
 
 
 class FlowMLP(nn.Module):

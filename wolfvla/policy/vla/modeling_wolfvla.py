@@ -144,9 +144,14 @@ class WolfVLAPolicy(PreTrainedPolicy):
             self.register_buffer("numeric_std", torch.ones(4 * numeric_dim))
             condition += 4 * numeric_dim
         if config.vl_path == "task":
+            from wolfvla.robot.state import state_dim as state_dimension
+
+            if config.task_frame != "base" and state_dim != state_dimension("full"):
+                raise ValueError(f"task_frame={config.task_frame!r} moves the goal by the state's world pose: it "
+                                 f"needs the full state ({state_dimension('full')} values), this one has {state_dim}")
             self.task = TaskEstimator(VISION_CHANNELS if config.uses_images else None, len(config.frame_offsets),
                                       LANGUAGE_DIM, 4 * numeric_dim if numeric_dim else 0, config.task_width,
-                                      state_dim if config.task_state else 0)
+                                      state_dim if config.task_state else 0, config.task_frame)
         elif config.vl_path != "none":
             self.summary = VisionLanguageSummary(config.vl_path if config.vl_path in ("wide", "variational")
                                                  else "narrow",
@@ -224,7 +229,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
         if self._context is None or self._step - self._refreshed_at >= self.config.vl_refresh_every:
             self._context = self.vision_language(batch, history=self._frames)
             self._refreshed_at = self._step
-        elif self._task_inputs is not None:  # task_state: the estimate follows the state every step
+        elif self._task_inputs is not None:  # task_state, world or polar frame: it follows the state
             self._context = (self._estimate(*self._task_inputs, batch), None)
         condition = self._condition(batch)  # its clock (clock=True): the steps since reset, before this one
         self._step += 1
@@ -333,7 +338,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
         the steps until the next refresh)."""
         vision = vision.float() if vision is not None else None
         words = masked_mean(language.float(), language_mask.bool())
-        if self.config.task_state and not self.training:
+        if self.task.needs_state and not self.training:
             self._task_inputs = (vision, words)
         return self._estimate(vision, words, batch)
 
@@ -341,7 +346,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
         numeric = None
         if self.config.numeric_tags:
             numeric = (self._numeric(batch).flatten(1).float() - self.numeric_mean) / self.numeric_std
-        state = self._state(batch) if self.config.task_state else None
+        state = self._state(batch) if self.task.needs_state else None
         return self.task.from_pooled(vision, words, numeric, state)
 
     def _encode_frames(self, images: Tensor, history: deque | None) -> Tensor:

@@ -160,6 +160,7 @@ class CachedSamples:
         s, a = stats[schema.STATE_KEY], stats[schema.ACTION_KEY]
         scale = s["std"].numpy() + NORMALISER_EPS
         self.state_scale = torch.from_numpy(scale).float()  # origin shifts move the world x, y in these units
+        self.state_mean = torch.from_numpy(s["mean"].numpy()).float()  # the task estimator's world frame undoes it
         self.state = torch.from_numpy((self.raw_state - s["mean"].numpy()) / scale)
         self.action = torch.from_numpy((self.raw_action - a["mean"].numpy()) / (a["std"].numpy() + NORMALISER_EPS))
 

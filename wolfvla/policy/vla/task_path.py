@@ -10,7 +10,8 @@ far to trust the estimate beside the state and the tags' numbers. Closed loop re
 the estimator fitted on every plan (the policy's own ``task`` module).
 
 The targets are what the full state says (``goal_offsets``: the goal's offset in the base
-frame, the heading error), standardised; ``task_fit.json`` in the run folder reports the
+frame, the heading error), standardised (with ``task_frame`` world or polar the network's
+goal goes through the state's pose first: ``TaskEstimator``); ``task_fit.json`` in the run folder reports the
 cross-fitted error in the targets' own units beside the spread of the targets.
 """
 
@@ -62,7 +63,7 @@ class EstimatorInputs:
         self.numeric = None
         if policy.config.numeric_tags:
             self.numeric = (samples.numeric.flatten(1).float() - policy.numeric_mean) / policy.numeric_std
-        self.state = samples.state.float() if policy.config.task_state else None  # normalised, as the head's
+        self.state = samples.state.float() if policy.task.needs_state else None  # normalised, as the head's
 
     def __call__(self, estimator, index: torch.Tensor) -> torch.Tensor:
         text = self.text[index]
@@ -97,7 +98,7 @@ def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False)
     ``out/task_fit.json``). The head's numeric statistics must be set already."""
     from tqdm import tqdm
 
-    from wolfvla.policy.vla.fast_head import TaskEstimator
+    from wolfvla.policy.vla.fast_head import POSE_DIM, TaskEstimator
 
     config = policy.config
     labels = samples.task_labels
@@ -107,11 +108,15 @@ def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False)
     estimates = torch.zeros_like(targets)
     generator = torch.Generator().manual_seed(seed)
     template, inputs = policy.task, EstimatorInputs(policy, samples)
+    statistics = (samples.state_mean[:POSE_DIM], samples.state_scale[:POSE_DIM], torch.from_numpy(mean),
+                  torch.from_numpy(std))
+    template.set_statistics(*statistics)
     with torch.random.fork_rng():  # the head's batches and flow noise draw as without the fit
         for k in tqdm(range(config.task_folds + 1), desc="fitting the task estimator", unit="fit",
                       disable=not progress):
             if k < config.task_folds:
                 estimator = TaskEstimator(*template.arguments)
+                estimator.set_statistics(*statistics)
                 held_out = np.flatnonzero(fold == k)
                 _fit(inputs, estimator, np.flatnonzero(fold != k), targets, config.task_steps, generator)
                 estimates[held_out] = _predict(inputs, estimator, held_out)
