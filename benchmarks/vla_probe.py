@@ -133,6 +133,9 @@ RUNGS = {r.name: r for r in [
     Rung("regression_task_polar_blind", "regression_task_polar", {}, image=False,
          why="the same with the camera off: the polar estimator fitted with the image misses by 0.26 m (x), "
              "without it by 0.08 m (cross-fitted; the scene names the plan, the words and numbers carry the goal)"),
+    Rung("regression_task_polar_narrow", "regression_task_polar", {"task_vision_width": 4, "task_vision_dropout": 0.5},
+         why="the polar estimator with the camera, each frame's view projected to 4 values behind a dropout of 0.5 "
+             "(cross-fitted 0.12 m, where 32 values without dropout missed by 0.26 m and no camera by 0.08 m)"),
     Rung("regression_origin_shift", "default_regression", {"origin_shift_m": 1.0},
          why="the regressing defaults trained on samples whose start seems up to 1 m further back along the task's "
              "axis"),

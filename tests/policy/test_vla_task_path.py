@@ -254,3 +254,13 @@ def test_task_frame_is_checked():
     config.input_features["observation.state"] = PolicyFeature(FeatureType.STATE, (59,))  # proprio: no world pose
     with pytest.raises(ValueError, match="full state"):
         WolfVLAPolicy(config)
+
+
+def test_the_estimators_vision_width_and_dropout_reach_its_network():
+    policy = WolfVLAPolicy(small_config(vl_path="task", task_frame="polar", task_vision_width=4,
+                                        task_vision_dropout=0.5, task_width=16))
+    vision, frames = policy.task.vision, len(policy.config.frame_offsets)
+    assert vision[-1].out_features == 4 and vision[1].p == 0.5
+    assert policy.task.net[0].in_features == 32 + 4 * frames + policy.numeric_mean.numel()
+    with pytest.raises(ValueError, match="task_vision"):
+        small_config(vl_path="task", task_vision_dropout=1.0)

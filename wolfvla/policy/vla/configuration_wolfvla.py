@@ -140,6 +140,12 @@ class WolfVLAConfig(PreTrainedConfig):
     input: ``task_state`` says whether the network reads it too. ``world`` and ``polar`` need
     the full state; closed loop their estimate follows the state every step, vision and words
     as of the last refresh.
+    task_vision_width, task_vision_dropout (``vl_path="task"``): each refresh frame's pooled
+    channels reach the estimator projected to this many values, dropped out at this rate while
+    it is fitted (32 and 0 by default). The polar estimator fitted with the image at 32 missed
+    the goal by 0.26 m (x, cross-fitted on `small`), without it by 0.08 m, and with the
+    image at 4 values behind a dropout of 0.5 by 0.12 m: a wide view of the scene names the
+    training plan.
     origin_shift_m (mlp training, raw full state, plain numbers): each sample's episode may
     seem to have started up to this many metres further back along its task's axis, its
     world position and its tag's number grown alike, so that only their difference (how
@@ -178,6 +184,8 @@ class WolfVLAConfig(PreTrainedConfig):
     task_steps: int = 1500
     task_state: bool = False
     task_frame: str = "base"
+    task_vision_width: int = 32
+    task_vision_dropout: float = 0.0
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
     clock: bool = False
@@ -255,6 +263,9 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError(f"hidden_dim {self.hidden_dim} is not divisible by num_heads {self.num_heads}")
         if self.task_state and (self.expert != "mlp" or self.vl_path != "task"):
             raise ValueError("task_state is a setting of the task estimator (expert='mlp', vl_path='task')")
+        if self.task_vision_width < 1 or not 0.0 <= self.task_vision_dropout < 1.0:
+            raise ValueError(f"need task_vision_width >= 1 and 0 <= task_vision_dropout < 1, got "
+                             f"{self.task_vision_width} and {self.task_vision_dropout}")
         if self.task_frame not in TASK_FRAMES:
             raise ValueError(f"task_frame must be one of {TASK_FRAMES}, got {self.task_frame!r}")
         if self.task_frame != "base" and (self.expert != "mlp" or self.vl_path != "task"):

@@ -141,21 +141,25 @@ class TaskEstimator(nn.Module):
     """
 
     def __init__(self, vision_channels: int | None, frames: int, language_dim: int, numeric_dim: int,
-                 width: int, state_dim: int = 0, frame: str = "base"):
+                 width: int, state_dim: int = 0, frame: str = "base", vision_width: int = TASK_PROJECTION,
+                 vision_dropout: float = 0.0):
         super().__init__()
         if frame not in TASK_FRAMES:
             raise ValueError(f"frame must be one of {TASK_FRAMES}, got {frame!r}")
-        self.arguments = (vision_channels, frames, language_dim, numeric_dim, width, state_dim, frame)  # a twin's
+        self.arguments = (vision_channels, frames, language_dim, numeric_dim, width, state_dim, frame, vision_width,
+                          vision_dropout)  # a fresh twin's
         self.reads_state, self.frame = bool(state_dim), frame
         for name, size in (("pose_mean", POSE_DIM), ("pose_std", POSE_DIM), ("target_mean", TASK_DIM),
                            ("target_std", TASK_DIM)):
             self.register_buffer(name, torch.zeros(size) if name.endswith("mean") else torch.ones(size))
         # each frame's 1280 pooled channels and the 384 word values projected to a few
-        # first: the regression then costs a fifth of a full-width first layer
-        self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Linear(vision_channels, TASK_PROJECTION)) \
-            if vision_channels else None
+        # first: the regression then costs a fifth of a full-width first layer. The vision's
+        # projection can be narrower, its channels dropped out in fitting (vision_width,
+        # vision_dropout): a wide view of the scene lets the fit recognise a training plan
+        self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Dropout(vision_dropout),
+                                    nn.Linear(vision_channels, vision_width)) if vision_channels else None
         self.words = nn.Linear(language_dim, TASK_PROJECTION)
-        inputs = TASK_PROJECTION * (1 + (frames if vision_channels else 0)) + numeric_dim + state_dim
+        inputs = TASK_PROJECTION + (vision_width * frames if vision_channels else 0) + numeric_dim + state_dim
         self.net = nn.Sequential(nn.Linear(inputs, width), nn.ReLU(), nn.Linear(width, width), nn.ReLU(),
                                  nn.Linear(width, POLAR_DIM if frame == "polar" else TASK_DIM))
 

@@ -151,7 +151,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
                                  f"needs the full state ({state_dimension('full')} values), this one has {state_dim}")
             self.task = TaskEstimator(VISION_CHANNELS if config.uses_images else None, len(config.frame_offsets),
                                       LANGUAGE_DIM, 4 * numeric_dim if numeric_dim else 0, config.task_width,
-                                      state_dim if config.task_state else 0, config.task_frame)
+                                      state_dim if config.task_state else 0, config.task_frame,
+                                      config.task_vision_width, config.task_vision_dropout)
         elif config.vl_path != "none":
             self.summary = VisionLanguageSummary(config.vl_path if config.vl_path in ("wide", "variational")
                                                  else "narrow",
