@@ -144,8 +144,8 @@ class WolfVLAConfig(PreTrainedConfig):
     channels reach the estimator projected to this many values, dropped out at this rate while
     it is fitted (32 and 0 by default). The polar estimator fitted with the image at 32 missed
     the goal by 0.26 m (x, cross-fitted on `small`), without it by 0.08 m, and with the
-    image at 4 values behind a dropout of 0.5 by 0.12 m: a wide view of the scene names the
-    training plan.
+    image at 4 values behind a dropout of 0.5 by 0.09 m (``benchmarks/results/task_fit.md``):
+    a wide view of the scene names the training plan.
     origin_shift_m (mlp training, raw full state, plain numbers): each sample's episode may
     seem to have started up to this many metres further back along its task's axis, its
     world position and its tag's number grown alike, so that only their difference (how

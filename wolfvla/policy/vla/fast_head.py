@@ -214,7 +214,7 @@ def cartesian_goal(polar: Tensor) -> Tensor:
     the heading). The softplus keeps the range positive: with a signed range the fit took
     (-r, bearing - pi) for the walk-arounds behind the robot and (r, bearing) for those ahead,
     exact on the training plans and a jump at 90 degrees between them (cross-fitted on
-    `small`, walk-around's goal still missed by 1.04 m)."""
+    `small` with the camera off, walk-around's goal still missed by 1.04 m)."""
     raw_range, bearing, heading = polar.unbind(-1)
     r = nn.functional.softplus(raw_range)
     return torch.stack([r * torch.cos(bearing), r * torch.sin(bearing), torch.sin(heading), torch.cos(heading)], -1)

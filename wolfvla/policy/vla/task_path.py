@@ -11,8 +11,8 @@ the estimator fitted on every plan (the policy's own ``task`` module).
 
 The targets are what the full state says (``goal_offsets``: the goal's offset in the base
 frame, the heading error), standardised (with ``task_frame`` world or polar the network's
-goal goes through the state's pose first: ``TaskEstimator``); ``task_fit.json`` in the run folder reports the
-cross-fitted error in the targets' own units beside the spread of the targets.
+goal goes through the state's pose first: ``TaskEstimator``); ``task_fit.json`` in the run
+folder reports the cross-fitted error in the targets' own units beside their spread.
 """
 
 from __future__ import annotations
