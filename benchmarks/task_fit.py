@@ -43,7 +43,7 @@ def fitted(dataset: Path, cache_dir: Path, settings: dict, image: bool, seed: in
     from wolfvla.policy.vla.processor_wolfvla import training_statistics
     from wolfvla.policy.vla.samples import CachedSamples, select_episodes
     from wolfvla.policy.vla.task_path import fit_task_path
-    from wolfvla.policy.vla.train import make_config
+    from wolfvla.policy.vla.train import make_config, set_input_statistics
 
     config = make_config(dataset, image=image, state="full", head="regression", vl_path="task", **settings)
     config.device = "cpu"
@@ -52,11 +52,10 @@ def fitted(dataset: Path, cache_dir: Path, settings: dict, image: bool, seed: in
                                 texts=sorted(set(episodes["instruction"])))
     torch.manual_seed(seed)
     samples = CachedSamples(dataset, cache, config, episodes=episodes, state_mode="full")
-    samples.normalise(training_statistics(samples.raw_state, samples.raw_action))
+    stats = training_statistics(samples.raw_state, samples.raw_action)
+    samples.normalise(stats)
     policy = WolfVLAPolicy(config)
-    numeric = samples.numeric[samples.choices[samples.local_episode, 0]].flatten(1).numpy()
-    stats = training_statistics(numeric, samples.raw_action)["observation.state"]
-    policy.set_numeric_statistics(stats["mean"], stats["std"])
+    set_input_statistics(policy, samples, stats)  # the tags' numbers standardised as train_vla's
     with tempfile.TemporaryDirectory() as out:
         report = fit_task_path(policy, samples, seed, Path(out))
     labels = samples.task_labels

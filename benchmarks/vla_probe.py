@@ -50,12 +50,17 @@ class Rung:
     why: str = ""
 
 
+# the defaults until 2026-12-24 (flowing one action per query with the variational VL summary),
+# on which the rungs rooted at ``wolfvla_flow`` and ``state_numbers`` were measured
+FLOWING_DEFAULTS = {"head": "flow", "vl_path": "variational", "task_frame": "base", "task_vision_width": 32,
+                    "task_vision_dropout": 0.0}
+
 RUNGS = {r.name: r for r in [
     # every rung below flows a chunk of 16 (the defaults until 2026-12-22, when they were measured)
     # unless it names another
-    Rung("state_numbers", None, {"state_encoding": "raw", "numeric_tags": True, "numeric_tag_frequencies": 8,
-                                 "vl_path": "none", "instruction_resampling": False, "film": "none",
-                                 "chunk_size": 16}, image=False,
+    Rung("state_numbers", None, {**FLOWING_DEFAULTS, "state_encoding": "raw", "numeric_tags": True,
+                                 "numeric_tag_frequencies": 8, "vl_path": "none", "instruction_resampling": False,
+                                 "film": "none", "chunk_size": 16}, image=False,
          why="raw state + the tags' numbers as plain values and 8 Fourier frequencies; no VL; a chunk of 16"),
     Rung("state_numbers_plain", "state_numbers", {"numeric_tag_frequencies": 0},
          why="the tags' numbers as plain values only (the defaults' numbers); no VL: the default's twin without VL"),
@@ -98,22 +103,24 @@ RUNGS = {r.name: r for r in [
     Rung("vl_variational_resampled", "vl_variational", {"instruction_resampling": True},
          why="the variational summary with resampled instructions"),
     Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
-    Rung("default_clock", "wolfvla", {"clock": True},
+    Rung("wolfvla_flow", None, FLOWING_DEFAULTS, image=True,
+         why="the defaults until 2026-12-24: flowing one action, the variational VL summary"),
+    Rung("default_clock", "wolfvla_flow", {"clock": True},
          why="the defaults with the seconds since reset in the conditioning (the clone's clock: a squat's start "
              "and end look alike to a memoryless policy)"),
-    Rung("default_regression", "wolfvla", {"head": "regression"},
+    Rung("default_regression", "wolfvla_flow", {"head": "regression"},
          why="the defaults regressing their one action instead of flowing it (with the clone's inputs regression "
              "got 86.5% against flow's 78.0%)"),
     Rung("default_task_state", "default_task", {"task_state": True},
          why="the task path's estimator reads the state too (the goal's offset is where the robot stands against "
              "where the tags send it), evaluated every step"),
-    Rung("default_origin_shift", "wolfvla", {"origin_shift_m": 1.0},
+    Rung("default_origin_shift", "wolfvla_flow", {"origin_shift_m": 1.0},
          why="the defaults trained on samples whose start seems up to 1 m further back along the task's axis, "
              "their world position and tag number grown alike: only the goal's remaining distance predicts"),
-    Rung("default_task", "wolfvla", {"vl_path": "task"},
+    Rung("default_task", "wolfvla_flow", {"vl_path": "task"},
          why="the defaults with vision, language and numbers reaching the head only as a cross-fitted estimate of "
              "the goal's base-frame offset (4 values): on small the default stops short of the goal"),
-    Rung("default_free_nats", "wolfvla", {"vl_free_nats": 2.0},
+    Rung("default_free_nats", "wolfvla_flow", {"vl_free_nats": 2.0},
          why="the defaults with the summary's first 2 nats free (the family is ln 7 = 1.95; a plan of small ln 140 = "
              "4.9): on small the priced summary collapses to 0 nats"),
     Rung("regression_task_state", "default_regression", {"vl_path": "task", "task_state": True},
@@ -135,12 +142,13 @@ RUNGS = {r.name: r for r in [
              "without it by 0.08 m (cross-fitted; the scene names the plan, the words and numbers carry the goal)"),
     Rung("regression_task_polar_narrow", "regression_task_polar", {"task_vision_width": 4, "task_vision_dropout": 0.5},
          why="the polar estimator with the camera, each frame's view projected to 4 values behind a dropout of 0.5 "
-             "(cross-fitted 0.12 m, where 32 values without dropout missed by 0.26 m and no camera by 0.08 m)"),
+             "(cross-fitted 0.09 m, where 32 values without dropout missed by 0.26 m and no camera by 0.08 m): the "
+             "defaults since 2026-12-24, its runs published as the default's (eval/wolfvla)"),
     Rung("regression_origin_shift", "default_regression", {"origin_shift_m": 1.0},
          why="the regressing defaults trained on samples whose start seems up to 1 m further back along the task's "
              "axis"),
     # the defaults until 2026-12-22 flowed a chunk of 16; the rungs measured on them keep their names
-    Rung("wolfvla_chunk16", "wolfvla", {"chunk_size": 16},
+    Rung("wolfvla_chunk16", "wolfvla_flow", {"chunk_size": 16},
          why="the defaults with a chunk of 16 per query (GR00T's H; the defaults until 2026-12-22)"),
     Rung("wolfvla_free_nats", "wolfvla_chunk16", {"vl_free_nats": 2.0},
          why="the chunk-16 defaults with the summary's first 2 nats free (the family is ln 7 = 1.95; a plan of "

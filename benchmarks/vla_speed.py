@@ -3,9 +3,10 @@ samples/s from the feature cache, and the closed-loop latency against the 30 ms 
 
     .venv/bin/python benchmarks/vla_speed.py [--dataset DIR] [--threads 2] [--repeats 20] [--json PATH]
 
-Closed loop runs at two rates: the action module (K Euler steps of the expert over an
-H-step chunk) every step, the vision-language refresh (E_vis on the current frame and
-the VL module; instruction tokens are cached per text) every m steps, so the amortised
+Closed loop runs at two rates: the action module (the fast head's one regression pass, its
+task estimate following the state; the DiT's K Euler steps over its chunk) every step, the
+vision-language refresh (E_vis on the current frame and the VL module; instruction tokens
+are cached per text) every m steps, so the amortised
 cost per step is action + refresh / m; it must fit in 30 ms (measured as the mean of
 ``select_action`` over whole refresh periods; the slowest step, a refresh, is shown
 beside it: the refresh itself is not spread over the steps). Training speed is measured
@@ -56,6 +57,10 @@ def stepped(fn, steps: int, warmup: int) -> tuple[float, float]:
     return statistics.fmean(times), max(times)
 
 
+# each expert as the package runs it: the fast head's defaults, and GR00T's layout flowing its chunk
+LAYOUT = {"mlp": {}, "dit": {"head": "flow"}}
+
+
 def closed_loop(expert: str, repeats: int) -> dict:
     from lerobot.configs.types import FeatureType, PolicyFeature
 
@@ -65,7 +70,7 @@ def closed_loop(expert: str, repeats: int) -> dict:
     inputs = {"observation.state": PolicyFeature(FeatureType.STATE, (63,)),
               "observation.images.ego": PolicyFeature(FeatureType.VISUAL, (3, 224, 224))}
     config = WolfVLAConfig(input_features=inputs, device="cpu", push_to_hub=False, expert=expert,
-                           output_features={"action": PolicyFeature(FeatureType.ACTION, (25,))})
+                           output_features={"action": PolicyFeature(FeatureType.ACTION, (25,))}, **LAYOUT[expert])
     policy = WolfVLAPolicy(config).eval()
     image = torch.rand(1, 3, 224, 224)
     obs = {"observation.state": torch.zeros(1, 63), "observation.images.ego": image,
@@ -86,12 +91,13 @@ def closed_loop(expert: str, repeats: int) -> dict:
 
 def training(expert: str, dataset: Path, repeats: int, uncached: bool) -> dict:
     from wolfvla.policy.vla.cache import build_feature_cache
+    from wolfvla.policy.vla.fast_head import TASK_DIM
     from wolfvla.policy.vla.modeling_wolfvla import WolfVLAPolicy
     from wolfvla.policy.vla.samples import CachedSamples
     from wolfvla.policy.vla.train import BATCH_SIZES, build_optimizer, make_config, training_phrasings
     from wolfvla.dataset.writer import read_episodes_table
 
-    config = make_config(dataset, expert=expert)
+    config = make_config(dataset, expert=expert, **LAYOUT[expert])
     table = read_episodes_table(dataset)
     phrasings = training_phrasings(table, config)
     texts = set(table["instruction"]) | {t for group in (phrasings or {}).values() for t in group}
@@ -99,6 +105,8 @@ def training(expert: str, dataset: Path, repeats: int, uncached: bool) -> dict:
     unit = {"observation.state": {"mean": torch.zeros(63), "std": torch.ones(63)},
             "action": {"mean": torch.zeros(25), "std": torch.ones(25)}}
     samples = CachedSamples(dataset, cache, config, unit, phrasings=phrasings)
+    if config.expert == "mlp" and config.vl_path == "task":  # the head's step reads the fitted estimates; the
+        samples.task_estimate = torch.zeros(len(samples), TASK_DIM)  # fit itself runs once, before (task_fit.json)
     model = WolfVLAPolicy(config).train()
     optimizer = build_optimizer(config, model)
     batch_size = BATCH_SIZES[expert]

@@ -15,16 +15,20 @@
 # # 06 · Training the VLA
 #
 # WOLF-VLA reads the ego image, the tagged instruction and the robot's state, and
-# predicts delta joint targets with a flow-matching action expert (one action per query by
-# default: GR00T's chunk of 16 fell where one action walks, `benchmarks/results/small/vla_small.md`). The
-# paper fine-tunes GR00T N1.5-3B; here the same shape is built from encoders that ship
-# inside PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2, both frozen) and one of two
-# action experts: the CPU default, a flow-matching MLP over the whole chunk conditioned
-# on a small vector (the state, the tags' numbers and a narrow vision-language summary
-# whose every nat is priced), or GR00T's layout (`expert=dit`: a VL adapter and a DiT),
-# the one a GPU would train. Why the small vector: wide vision-language features name the training
-# episode, and a head given them memorises episodes instead of learning the feedback
-# law (`benchmarks/results/vla_probe.md`). From the command line:
+# predicts delta joint targets. The paper fine-tunes GR00T N1.5-3B; here the same shape is
+# built from encoders that ship inside PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2,
+# both frozen) and one of two action experts: the CPU default, an MLP conditioned on a small
+# vector, or GR00T's layout (`expert=dit`: a VL adapter and a flow-matching DiT), the one a
+# GPU would train. The default departs from the paper in three ways, each measured closed
+# loop on `small` (`benchmarks/results/small/vla_small.md`): one action per query (GR00T's
+# chunk of 16 fell where one action walks), one regression pass instead of flow matching
+# (`head="flow"` keeps K Euler steps), and vision and language reaching the head only as
+# an *estimate of the task*: a small network reads the words, the tags' numbers and a
+# 4-value view of the image and says where the goal is (range, bearing, heading), and the
+# state's pose moves it into the robot's frame every step. Wide vision-language features
+# name the training episode, and a head given them memorises episodes instead of learning
+# the feedback law (`benchmarks/results/vla_probe.md`); the estimate carries only the task.
+# From the command line:
 #
 #     wolfvla train --policy wolfvla --preset small --dataset data/datasets/small --out data/vla/run
 #     wolfvla select-checkpoint data/vla/run --preset small --workers 2
@@ -35,6 +39,7 @@
 # curve below is a diagnostic.
 
 # %%
+import json
 import tempfile
 from dataclasses import replace
 from pathlib import Path
@@ -52,20 +57,23 @@ work = Path(tempfile.mkdtemp())
 cache_dir = work / "cache"
 if SMOKE and smoke_run() is not None:  # the test command's tiny dataset, its features already cached
     dataset, cache_dir = smoke_run() / "dataset", smoke_run() / "cache"
-elif SMOKE:  # one family, one plan: minutes on 2 cores
+elif SMOKE:  # one family, two plans (the task estimator holds one out of each fit): minutes on 2 cores
     dataset = work / "dataset"
-    generate(replace(get_preset("tiny").dataset, families=("squat",)), dataset, workers=2, progress=False)
+    generate(replace(get_preset("tiny").dataset, families=("squat",), plans_per_family=2), dataset, workers=2,
+             progress=False)
 else:
     dataset = Path("../data/datasets/small")
 print(dataset, pd.read_parquet(dataset / "meta" / "wolfvla_episodes.parquet").shape[0], "episodes")
 
 # %% [markdown]
 # ## The architecture
-# Frozen parts in grey, trained parts in blue with their parameter counts. The
-# vision-language summary is refreshed every m = 3 control steps (GR00T's two rates);
-# the state and the action expert run every 30 ms step, and only the first action
-# of each chunk is executed: the actions are deltas from the *measured* joints, so
-# running a chunk open loop would be replay, and replay falls.
+# Frozen parts in grey, trained parts in blue with their parameter counts. Vision and
+# language are read every m = 3 control steps (GR00T's two rates); the task estimate
+# follows the state, and the action expert runs, every 30 ms step. The actions are deltas
+# from the *measured* joints, so running a chunk open loop would be replay, and replay
+# falls. The task estimator is fitted before the head, on folds of plans: the head trains
+# on estimates made by an estimator that never saw their plan, as wrong as they will be
+# on an unseen task.
 
 # %%
 from wolfvla.policy.vla.modeling_wolfvla import WolfVLAPolicy
@@ -92,17 +100,19 @@ print(cache.path.name, "vision rows", cache.vision.shape, "instructions", len(ca
 # %% [markdown]
 # ## A short training run
 # The paper's recipe (AdamW, warm-up and cosine decay, gradient clipping) at the fast
-# head's batch of 256, LeRobot's checkpoint layout, a CSV log and the loss curve. Each
-# sample reads a random phrasing of its own plan's task (instruction resampling), so the
-# cache holds every phrasing.
+# head's batch of 256, LeRobot's checkpoint layout, a CSV log and the loss curve. The task
+# estimator is fitted first (six fits of 1500 steps; 100 here in the smoke run), its
+# cross-fitted error per target written to `task_fit.json`.
 
 # %%
 from wolfvla.policy.vla.train import TrainSettings, train_vla
 
 steps = 60 if SMOKE else 2000
 checkpoint = train_vla(dataset, work / "run", TrainSettings(steps=steps, save_every=steps, log_every=10),
-                       cache_dir=cache_dir, progress=False)
+                       {"task_steps": 100} if SMOKE else None, cache_dir=cache_dir, progress=False)
 print(sorted(p.name for p in checkpoint.iterdir()))
+fit = json.loads((work / "run" / "task_fit.json").read_text())
+print(f"task estimator: {fit['plans']} plans in {fit['folds']} folds; cross-fitted RMSE", fit["cross_fitted_rmse"])
 log = pd.read_csv(work / "run" / "train_log.csv")
 plt.figure(figsize=(5, 2.5))
 plt.semilogy(log["step"], log["loss"])

@@ -29,8 +29,8 @@
 # result with the command that makes it.
 #
 # This notebook reads `data/runs/<preset>/`. Under nbval (smoke mode) it first makes a
-# miniature of it in a few minutes: a one-plan squat dataset, the expert, two ablation
-# variants of four training steps and a pushed run, so the numbers below are a test of
+# miniature of it in a few minutes: a two-plan squat dataset, the expert, three ablation
+# variants (two of four training steps) and a pushed run, so the numbers below are a test of
 # the machinery, not results.
 
 # %%
@@ -58,8 +58,9 @@ print(layout.root, "exists" if layout.root.is_dir() else "missing")
 # %% [markdown]
 # ## The variants
 # Each variant changes one switch. Some train (their switch is in the training data or
-# the model); the others examine the full model's run another way (held-out
-# paraphrases, K, the executed chunk), so they cost an evaluation only.
+# the model); the others examine another variant's run another way (the full model on
+# held-out paraphrases; the flow variant with another K; the executed chunk), so they cost
+# an evaluation only.
 
 # %%
 from wolfvla.studies.ablations import VARIANTS
@@ -72,8 +73,8 @@ display(pd.DataFrame([{"variant": v.name, "row": v.label, "trains": v.reuses is 
 # ## A miniature results folder (smoke mode only)
 # The README's main job writes `data/runs/tiny/` (dataset, evaluations, WOLF-VLA's run).
 # In smoke mode the notebook makes its own small copy so that it runs on a clean
-# checkout: one squat plan (under the test command, the tiny dataset its main job made),
-# the expert's evaluation, the ablation study on two variants and the robustness table
+# checkout: two squat plans (under the test command, the tiny dataset its main job made),
+# the expert's evaluation, the ablation study on three variants and the robustness table
 # for the expert.
 
 # %%
@@ -94,10 +95,11 @@ if SMOKE:
         layout.dataset.symlink_to(smoke_run() / "dataset")
         cache = smoke_run() / "cache"
     else:
-        generate(replace(preset.dataset, families=("squat",)), layout.dataset, workers=2, progress=False)
+        generate(replace(preset.dataset, families=("squat",), plans_per_family=2), layout.dataset, workers=2,
+                 progress=False)
     protocol = get_benchmark("tiny", families=("squat",))
     evaluate(ExpertPolicy(), protocol, layout.eval("expert"), references, progress=False)
-    run_ablations(layout.dataset, layout.ablations, preset.ablations, "tiny", ("full", "no_language", "k1"),
+    run_ablations(layout.dataset, layout.ablations, preset.ablations, "tiny", ("full", "no_language", "paraphrase"),
                   references, cache, progress=False)
     run_robustness(("expert",), protocol, PushConfig(count=1, force_n=150.0, earliest_s=0.3),
                    layout.root / "robustness", layout, layout.dataset, references, progress=False)

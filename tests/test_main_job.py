@@ -73,9 +73,12 @@ def test_tiny_vla_trains_selects_and_is_evaluated(tiny_vla):
     assert vla["min_nearest_train_distance"] == min(r["nearest_train_distance"] for r in records) >= 0.5
     config = json.loads((run / "checkpoints" / "last" / "pretrained_model" / "config.json").read_text())
     assert config["type"] == "wolfvla" and config["chunk_size"] == 1 and config["n_action_steps"] == 1
-    # LeRobot's own loading takes the checkpoint
+    assert (config["head"], config["vl_path"], config["task_frame"]) == ("regression", "task", "polar")
+    assert config["task_steps"] == 200  # the tiny preset's short task fits
+    # LeRobot's own loading takes the checkpoint, the task estimator fitted (its statistics set)
     policy = get_policy_class("wolfvla").from_pretrained(run / "checkpoints" / "last" / "pretrained_model")
     assert policy.config.num_inference_steps == 4
+    assert float(policy.task.target_mean.abs().sum()) > 0 and (run / "task_fit.json").exists()
     validation = json.loads((run / "validation.json").read_text())
     assert validation["protocol"]["split"] == "validation"
     assert [r["step"] for r in validation["checkpoints"]] == [steps // 2, steps]

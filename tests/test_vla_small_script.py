@@ -41,6 +41,8 @@ def test_train_only_trains_every_run_and_examines_nothing(tmp_path, monkeypatch)
     assert folders == [str(out / "eval" / "wolfvla" / "seed0" / "train"),
                        str(out / "ladder" / "default_free_nats" / "seed0" / "train")]
     free = next(command for command, _ in commands if "ladder" in command[command.index("--out") + 1])
-    assert free[free.index("--set") + 1:] == ["vl_free_nats=2.0"]  # the rung's one setting reaches training
+    # the rung's setting reaches training, on the flowing defaults it was measured on (its parent's)
+    assert free[free.index("--set") + 1:] == ["head=flow", "vl_path=variational", "task_frame=base",
+                                              "task_vision_width=32", "task_vision_dropout=0.0", "vl_free_nats=2.0"]
     assert "--resume" in free
     assert not (out / "vla_small.md").exists()

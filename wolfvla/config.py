@@ -149,12 +149,15 @@ PRESETS: dict[str, Preset] = {
     "tiny": Preset("tiny", stand=StandConfig(duration_s=3.0, video_s=3.0),
                    dataset=DatasetConfig(plans_per_family=1, perturbed_per_plan=2, horizon="S",
                                          repo_id="wolfvla/tiny"),
-                   vla=VLAPreset(steps=300, save_every=150, log_every=25, validation_families=("squat",)),
+                   # the task estimator's six fits (five folds and the whole) at 200 steps, not 1500
+                   vla=VLAPreset(steps=300, save_every=150, log_every=25, validation_families=("squat",),
+                                 overrides=(("task_steps", 200),)),
                    baselines=TINY_BASELINES,
                    ablations=AblationPreset(variants=("full", "no_spatial", "no_language", "paraphrase", "no_vision"),
                                             budget_minutes=None, steps=4, families=("squat",), episodes=1,
                                             overrides=(("mlp_width", 32), ("hidden_dim", 32), ("num_heads", 2),
-                                                       ("expert_layers", 2)))),
+                                                       ("expert_layers", 2), ("task_steps", 20),
+                                                       ("task_width", 32)))),
     # hours on a CPU: 20 plans per family, two perturbed rollouts each (420 episodes)
     "small": Preset("small", stand=StandConfig(duration_s=5.0, video_s=5.0),
                     dataset=DatasetConfig(plans_per_family=20, perturbed_per_plan=2, chunk_size=5,

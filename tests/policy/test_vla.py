@@ -20,8 +20,9 @@ from wolfvla.policy.vla.processor_wolfvla import make_wolfvla_pre_post_processor
 
 # chunks of GR00T's 16 (the default is 1), so that the chunk machinery (padding, queues,
 # ensembles) is exercised
+# the flow head's mechanics (K Euler steps, the chunk); the default regression head is named where tested
 SMALL = dict(hidden_dim=32, num_heads=2, adapter_layers=1, expert_layers=2, feedforward_mult=2, image_size=64,
-             mlp_width=64, chunk_size=16)
+             mlp_width=64, chunk_size=16, head="flow", task_steps=20, task_width=32)
 EXPERTS = ["mlp", "dit"]
 
 

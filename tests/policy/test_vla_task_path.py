@@ -23,8 +23,10 @@ def test_plan_folds_never_split_a_plan_and_use_every_fold():
         assert len(set(fold[plans == plan])) == 1
     assert set(fold) == {0, 1, 2}
     np.testing.assert_array_equal(fold, plan_folds(plans, 3, seed=0))  # seeded
-    with pytest.raises(ValueError, match="task_folds"):
-        plan_folds(plans, 8, seed=0)
+    fewer = plan_folds(plans, 8, seed=0)  # seven plans: seven folds of one plan each
+    assert set(fewer) == set(range(7)) and all(len(set(plans[fewer == k])) == 1 for k in range(7))
+    with pytest.raises(ValueError, match="two or more"):
+        plan_folds(plans[:5], 5, seed=0)  # one plan: nothing to hold out
 
 
 def test_goal_offsets_read_the_distance_still_to_go():
@@ -86,9 +88,14 @@ class FakeSamples:
         return np.repeat(np.asarray(i)[:, None], self.frames_per_row, axis=1)
 
 
+# the base-frame estimator with a wide view of the image (the defaults until 2026-12-24): the
+# fake samples below say what the image shows, and no world pose
+BASE = dict(task_frame="base", task_vision_width=32, task_vision_dropout=0.0)
+
+
 def test_cross_fitted_estimates_are_honest_about_what_no_input_predicts(tmp_path):
     torch.manual_seed(0)
-    policy = WolfVLAPolicy(small_config(vl_path="task", task_steps=200, task_folds=5, task_width=32))
+    policy = WolfVLAPolicy(small_config(vl_path="task", task_steps=200, task_folds=5, task_width=32, **BASE))
     samples = FakeSamples(policy.config)
     report = fit_task_path(policy, samples, seed=0, out=tmp_path)
     rmse, spread = report["cross_fitted_rmse"], report["target_std"]
@@ -115,7 +122,8 @@ def test_an_estimator_that_reads_the_state_learns_what_only_the_state_says_and_f
     target that only the state predicts is learnt across plans; closed loop the estimate is
     recomputed every step from the current state, vision and words kept from the refresh."""
     torch.manual_seed(0)
-    config = small_config(vl_path="task", task_state=True, task_steps=600, task_folds=5, task_width=32, chunk_size=1)
+    config = small_config(vl_path="task", task_state=True, task_steps=600, task_folds=5, task_width=32, chunk_size=1,
+                          **BASE)
     policy = WolfVLAPolicy(config)
     samples = FakeSamples(config)
     rng = np.random.default_rng(1)
@@ -124,7 +132,8 @@ def test_an_estimator_that_reads_the_state_learns_what_only_the_state_says_and_f
     samples.task_labels[:, 3] = samples.state[:, 0].numpy()  # what only the state says (goal_x of the base)
     report = fit_task_path(policy, samples, seed=0, out=tmp_path)
     assert report["cross_fitted_rmse"]["cos_heading_error"] < 0.6 * report["target_std"]["cos_heading_error"]
-    blind = WolfVLAPolicy(small_config(vl_path="task", task_steps=600, task_folds=5, task_width=32, chunk_size=1))
+    blind = WolfVLAPolicy(small_config(vl_path="task", task_steps=600, task_folds=5, task_width=32, chunk_size=1,
+                                       **BASE))
     blind_samples = FakeSamples(blind.config)
     blind_samples.task_labels = samples.task_labels
     (tmp_path / "blind").mkdir()
@@ -146,7 +155,7 @@ def test_an_estimator_that_reads_the_state_learns_what_only_the_state_says_and_f
         policy.select_action({**closed, "observation.state": state})
     assert len(encoded) == 1 and not torch.equal(seen[0], seen[1]) and not torch.equal(seen[1], seen[2])
     with pytest.raises(ValueError, match="task_state"):
-        small_config(task_state=True)
+        small_config(task_state=True, vl_path="variational")  # not the task path
 
 
 def _poses(n: int, rng) -> np.ndarray:
@@ -243,9 +252,8 @@ def test_a_world_frame_estimator_carries_one_goal_to_every_pose_where_a_base_fra
     assert not torch.equal(seen[0], seen[1]) and not torch.equal(seen[1], seen[2])
 
 
-def test_task_frame_is_checked():
-    with pytest.raises(ValueError, match="task_frame"):
-        small_config(task_frame="world")  # not the task path
+def test_task_frame_is_checked(tiny_vla):
+    assert small_config(vl_path="variational").task_frame == "polar"  # the default, unread off the task path
     with pytest.raises(ValueError, match="task_frame"):
         small_config(vl_path="task", task_frame="start")
     from lerobot.configs.types import FeatureType, PolicyFeature
@@ -254,6 +262,13 @@ def test_task_frame_is_checked():
     config.input_features["observation.state"] = PolicyFeature(FeatureType.STATE, (59,))  # proprio: no world pose
     with pytest.raises(ValueError, match="full state"):
         WolfVLAPolicy(config)
+    # a proprio run estimates in the base frame unless it names a frame (and then is refused)
+    from wolfvla.policy.vla.train import make_config
+
+    assert make_config(tiny_vla["dataset"], state="proprio").task_frame == "base"
+    assert make_config(tiny_vla["dataset"], state="full").task_frame == "polar"
+    with pytest.raises(ValueError, match="full state"):
+        WolfVLAPolicy(make_config(tiny_vla["dataset"], state="proprio", task_frame="polar"))
 
 
 def test_the_estimators_vision_width_and_dropout_reach_its_network():

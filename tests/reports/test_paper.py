@@ -65,10 +65,13 @@ def test_the_ablation_study_trains_each_run_once_and_records_its_budget(studied,
     again = run_ablations(layout.dataset, layout.ablations, preset.ablations, preset.benchmark, ("full",),
                           references.root, layout.root / "cache", progress=False)
     assert again["full"] == records["full"]
-    # an inference switch examines the full run with its setting, training nothing
+    # an inference switch examines the run it reuses with its setting (K of the flow variant's
+    # head: the default regresses), training that run first when it is not trained yet
     k1 = run_ablations(layout.dataset, layout.ablations, preset.ablations, preset.benchmark, ("k1",),
                        references.root, layout.root / "cache", progress=False)["k1"]
-    assert not (layout.ablations / "k1" / "train").exists() and k1["training"]["run"] == records["full"]["training"]["run"]
+    flow = layout.ablations / "flow" / "train"
+    assert not (layout.ablations / "k1" / "train").exists() and k1["training"]["run"] == str(flow)
+    assert json.loads((flow / "checkpoints" / "last" / "pretrained_model" / "config.json").read_text())["head"] == "flow"
     assert json.loads((layout.ablations / "k1" / "eval" / "protocol.json").read_text())["policy"] == "wolfvla:k1"
     with pytest.raises(ValueError, match="other settings"):
         run_ablations(layout.dataset, layout.ablations, replace(preset.ablations, steps=5), preset.benchmark,

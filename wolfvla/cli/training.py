@@ -27,7 +27,7 @@ def add_train(sub) -> None:
     train.add_argument("--out", required=True, metavar="DIR")
     train.add_argument("--resume", action="store_true", help="continue a killed run from its last checkpoint")
     train.add_argument("--set", nargs="*", metavar="KEY=VALUE",
-                       help="policy settings, e.g. head=regression num_inference_steps=10 numeric_tags=true")
+                       help="policy settings, e.g. head=flow num_inference_steps=10 numeric_tags=true")
     train.add_argument("--steps", type=int, help="optimiser steps (default: the preset's)")
     train.add_argument("--save-every", type=int, help="checkpoint period in steps (default: the preset's)")
     train.add_argument("--batch-size", type=int, help="default: 256 for wolfvla (32 with expert=dit), the preset's "

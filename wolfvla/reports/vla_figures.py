@@ -26,13 +26,17 @@ def _dit_boxes(policy, trained: str) -> dict:
 
 def _mlp_boxes(policy, trained: str) -> dict:
     c = policy.config
-    summary = "no VL path" if policy.summary is None else (
-        f"VL summary ({c.vl_path})\n{policy.summary.dim} values\n{_count(policy.summary)}")
+    vl = policy.summary or policy.task
+    if policy.task is not None:  # vl_path="task": a goal regressed from vision, words and numbers
+        summary = f"task estimate ({c.task_frame})\ngoal offset, heading\n{_count(policy.task)}"
+    else:
+        summary = "no VL path" if policy.summary is None else (
+            f"VL summary ({c.vl_path})\n{policy.summary.dim} values\n{_count(policy.summary)}")
     state = "clone features" if c.state_encoding == "clone" else f"state ({c.robot_state_feature.shape[0]})"
     numbers = "\n+ tag numbers" if c.numeric_tags else ""
-    return {"adapter": (2.7, 1.5, summary, trained if policy.summary is not None else "white"),
+    return {"adapter": (2.7, 1.5, summary, trained if vl is not None else "white"),
             "proprio": (2.7, 0.0, f"conditioning:\n{state}{numbers}", "white"),
-            "dit": (4.05, 0.8, f"D_act: flow MLP\n{c.mlp_layers} x {c.mlp_width}"
+            "dit": (4.05, 0.8, f"D_act: {c.head} MLP\n{c.mlp_layers} x {c.mlp_width}"
                                f"{'' if c.film == 'none' else ', FiLM(' + c.film + ')'}\n"
                                f"{'gated VL, ' if c.vl_path == 'gated' else ''}{_count(policy.head)}", trained)}
 
@@ -50,7 +54,8 @@ def architecture_figure(policy, path: Path | str | None = None):
         "elang": (1.35, 1.0, "E_lang all-MiniLM-L6-v2\n(frozen) tokens x 384", frozen),
         **(_dit_boxes(policy, trained) if c.expert == "dit" else _mlp_boxes(policy, trained)),
         "out": (5.4, 0.8, f"{c.chunk_size} x {c.action_feature.shape[0]} chunk\n"
-                          f"{c.num_inference_steps} Euler steps ({c.head})\nexecute {c.n_action_steps}", "white"),
+                          f"{f'{c.num_inference_steps} Euler steps' if c.head == 'flow' else 'one pass'} "
+                          f"({c.head})\nexecute {c.n_action_steps}", "white"),
     }
     arrows = [("image", "evis"), ("text", "elang"), ("evis", "adapter"), ("elang", "adapter"),
               ("state", "proprio"), ("adapter", "dit"), ("proprio", "dit"), ("dit", "out")]

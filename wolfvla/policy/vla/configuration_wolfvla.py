@@ -4,16 +4,21 @@ The paper fine-tunes GR00T N1.5-3B (frozen vision-language backbone, trained act
 expert). Offline on a CPU the package builds the same shape from encoders that ship in
 PyPI wheels (EfficientNet-Lite0, all-MiniLM-L6-v2) and one of two action experts:
 
-- ``expert="mlp"`` (the CPU default): a flow-matching MLP over the whole chunk,
-  conditioned on a small vector (the state, the tags' numbers, a narrow
-  vision-language summary) concatenated to its input. It trains at thousands of
-  samples per second on one core (``benchmarks/vla_speed.py``), which is what the
-  feedback law needs (``benchmarks/results/vla_probe.md``);
+- ``expert="mlp"`` (the CPU default): an MLP over the action (one deterministic pass by
+  default, flow matching over the whole chunk as ``head="flow"``), conditioned on a small
+  vector (the state, the tags' numbers, and what vision and language say about the task)
+  concatenated to its input. It trains at thousands of samples per second on one core
+  (``benchmarks/vla_speed.py``), which is what the feedback law needs
+  (``benchmarks/results/vla_probe.md``);
 - ``expert="dit"``: GR00T's layout (a VL adapter, a DiT cross-attending to the VL
   tokens), the one a GPU would train; on 2 cores it sees ~150 samples/s.
 
-Defaults follow the paper and GR00T N1.5 where they are stated (K = 4 Euler steps,
-Beta(1.5, 1) flow time), except the chunk: one action per query, not 16 (``chunk_size``).
+The flow head's settings follow the paper and GR00T N1.5 where they are stated (K = 4 Euler
+steps, Beta(1.5, 1) flow time). Three defaults depart from them, each measured closed loop on
+`small` (``benchmarks/results/small/vla_small.md``): one action per query, not 16
+(``chunk_size``); a regression head, not flow matching (``head``); and vision and language
+reaching the head only as an estimate of where the goal is (``vl_path="task"``,
+``task_frame="polar"``), not as features of the scene and the words.
 The optimiser recipe is the paper's for the DiT and a from-scratch one for the MLP
 (``optimizer_lr=None`` picks it).
 """
@@ -53,7 +58,12 @@ class WolfVLAConfig(PreTrainedConfig):
     vl_refresh_every: control steps between vision-language refreshes (m; GR00T's two rates).
     vision_history: earlier refresh frames fed beside the current one, spaced
     ``vision_history_gap`` refreshes apart (spatio-temporal tokens).
-    head: ``flow`` (flow matching, K Euler steps) or ``regression`` (one deterministic pass).
+    head: ``regression`` (one deterministic pass; the default) or ``flow`` (flow matching, K
+    Euler steps). With one action per query and the task estimate, regression got 79.5% over
+    the seven tasks (two seeds, 420 episodes, ``regression_task_polar_narrow``); the flowing
+    head with the variational summary (the default until 2026-12-24) 57.2% and regressing
+    71.0%, and with the task estimate in the base frame (reading the state) flow 61.8% against
+    regression's 74.6% (seed 0 each, ``benchmarks/results/small/vla_small.md``).
     time_schedule: ``beta`` (GR00T: tau = 0.999 (1 - u), u ~ Beta(1.5, 1)) or ``uniform``
     (the paper's literal tau ~ U(0, 1)).
     numeric_tags: also feed the tags' parsed numbers as tokens of their own (not in the paper).
@@ -102,15 +112,17 @@ class WolfVLAConfig(PreTrainedConfig):
     ``task`` (vision, language and the tags' numbers only as an estimate of how far the
     task still is: the goal's offset in the base frame and the heading error, four values
     regressed on what the full state says in training, ``task_width`` wide, ``task_steps``
-    steps of batch 256; the head trains on estimates cross-fitted over ``task_folds``
-    groups of plans, each made by an estimator that never saw its plan, so in training the
+    steps of batch 256; the head trains on estimates cross-fitted over ``task_folds`` groups
+    of plans (one per plan, when fewer), each made by an estimator that never saw its plan, so in training the
     estimate is as wrong as it will be on an unseen task and the head learns how far to
     trust it; closed loop it reads the estimator fitted on every plan).
     The tanh gate alone did not do that on the probe: its penalty bounds the gate, not the
     projection behind it, which grows instead (25/40 over two seeds, 4 falls, the gates
     at |0.2| after training; ``benchmarks/results/vla_probe.md``).
-    The default is ``variational``: on the probe it held 18/20 with no fall where the gated
-    path with resampled instructions fell to 25/40.
+    The default is ``task`` with ``task_frame="polar"`` and the image through 4 values behind
+    a 0.5 dropout: 79.5% over the seven tasks and 81.6% over the paper's four on `small` (two
+    seeds, the clone 75.3 / 81.8), where ``variational`` (the default until 2026-12-24; it held
+    18/20 on the probe) got 57.2% over the seven (seed 0).
     instruction_resampling (mlp training): each sample reads a random phrasing of its own
     plan's task (templates and training paraphrases filled with the plan's numbers), so
     the words stop naming the episode. Off by default: it was the one switch between the
@@ -139,10 +151,13 @@ class WolfVLAConfig(PreTrainedConfig):
     range, bearing and heading, each a linear function of a tag's number). Not the state's
     input: ``task_state`` says whether the network reads it too. ``world`` and ``polar`` need
     the full state; closed loop their estimate follows the state every step, vision and words
-    as of the last refresh.
+    as of the last refresh. ``polar`` is the default: the estimator's cross-fitted miss of the
+    goal fell from 0.30 / 0.22 m (x / y, ``base``) to 0.09 / 0.06 m with the narrow view of the
+    image (``benchmarks/results/task_fit.md``); a ``proprio`` run (no world pose) estimates in
+    ``base`` unless told otherwise (``make_config``). Read only with ``vl_path="task"``.
     task_vision_width, task_vision_dropout (``vl_path="task"``): each refresh frame's pooled
     channels reach the estimator projected to this many values, dropped out at this rate while
-    it is fitted (32 and 0 by default). The polar estimator fitted with the image at 32 missed
+    it is fitted (4 and 0.5 by default). The polar estimator fitted with the image at 32 missed
     the goal by 0.26 m (x, cross-fitted on `small`), without it by 0.08 m, and with the
     image at 4 values behind a dropout of 0.5 by 0.09 m (``benchmarks/results/task_fit.md``):
     a wide view of the scene names the training plan.
@@ -172,7 +187,7 @@ class WolfVLAConfig(PreTrainedConfig):
     mlp_layers: int = 3
     film: str = "none"
     state_encoding: str = "raw"
-    vl_path: str = "variational"
+    vl_path: str = "task"
     vl_width: int = 8
     vl_dropout: float = 0.3
     vl_gate_penalty: float = 1e-3
@@ -183,9 +198,9 @@ class WolfVLAConfig(PreTrainedConfig):
     task_folds: int = 5
     task_steps: int = 1500
     task_state: bool = False
-    task_frame: str = "base"
-    task_vision_width: int = 32
-    task_vision_dropout: float = 0.0
+    task_frame: str = "polar"
+    task_vision_width: int = 4
+    task_vision_dropout: float = 0.5
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
     clock: bool = False
@@ -210,7 +225,7 @@ class WolfVLAConfig(PreTrainedConfig):
     state_conditioning: str = "token"
 
     # flow matching
-    head: str = "flow"
+    head: str = "regression"
     num_inference_steps: int = 4
     time_schedule: str = "beta"
     time_beta_alpha: float = 1.5
@@ -268,8 +283,6 @@ class WolfVLAConfig(PreTrainedConfig):
                              f"{self.task_vision_width} and {self.task_vision_dropout}")
         if self.task_frame not in TASK_FRAMES:
             raise ValueError(f"task_frame must be one of {TASK_FRAMES}, got {self.task_frame!r}")
-        if self.task_frame != "base" and (self.expert != "mlp" or self.vl_path != "task"):
-            raise ValueError("task_frame is a setting of the task estimator (expert='mlp', vl_path='task')")
         if self.origin_shift_m < 0:
             raise ValueError(f"origin_shift_m must be >= 0, got {self.origin_shift_m}")
         if self.origin_shift_m and (self.expert != "mlp" or self.state_encoding != "raw" or not self.numeric_tags

@@ -148,7 +148,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
 
             if config.task_frame != "base" and state_dim != state_dimension("full"):
                 raise ValueError(f"task_frame={config.task_frame!r} moves the goal by the state's world pose: it "
-                                 f"needs the full state ({state_dimension('full')} values), this one has {state_dim}")
+                                 f"needs the full state ({state_dimension('full')} values), this one has {state_dim}: set "
+                                 f"task_frame='base'")
             self.task = TaskEstimator(VISION_CHANNELS if config.uses_images else None, len(config.frame_offsets),
                                       LANGUAGE_DIM, 4 * numeric_dim if numeric_dim else 0, config.task_width,
                                       state_dim if config.task_state else 0, config.task_frame,

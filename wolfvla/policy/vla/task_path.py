@@ -4,8 +4,9 @@ task still is, and the cross-fitted estimates the head trains on.
 Why cross-fitting: an estimator fitted on the training episodes is nearly exact on them
 (it can recognise each scene) and wrong on an unseen one. A head trained on its
 in-sample estimates would trust them and fail closed loop. So the plans are split into
-``task_folds`` groups; each group's frames get the estimate of an estimator fitted on
-the other groups, as wrong as an unseen task's will be, and the head learns from those how
+``task_folds`` groups (one per plan when there are fewer plans); each group's frames get
+the estimate of an estimator fitted on the other groups, as wrong as an unseen task's will
+be, and the head learns from those how
 far to trust the estimate beside the state and the tags' numbers. Closed loop reads
 the estimator fitted on every plan (the policy's own ``task`` module).
 
@@ -32,11 +33,13 @@ TARGETS = ("goal_x_m", "goal_y_m", "sin_heading_error", "cos_heading_error")
 
 def plan_folds(plans: np.ndarray, folds: int, seed: int) -> np.ndarray:
     """[frames] fold of each frame: the distinct plans shuffled by ``seed``, dealt round
-    robin, so a plan's frames are never split (ValueError with fewer plans than folds)."""
+    robin into ``folds`` groups (as many as there are plans when they are fewer), so a plan's
+    frames are never split. ValueError with one plan: nothing would be held out of its fit."""
     unique = np.array(sorted(set(plans.tolist()), key=str))
-    if len(unique) < folds:
-        raise ValueError(f"vl_path=task cross-fits over {folds} groups of plans; the run has {len(unique)} plans "
-                         "(lower task_folds)")
+    if len(unique) < 2:
+        raise ValueError(f"vl_path=task cross-fits its estimates over groups of plans; the run has {len(unique)} "
+                         "plan: it needs two or more (or another vl_path)")
+    folds = min(folds, len(unique))
     order = np.random.default_rng(seed).permutation(len(unique))
     fold_of = {unique[k]: i % folds for i, k in enumerate(order)}
     return np.array([fold_of[p] for p in plans])
@@ -105,6 +108,7 @@ def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False)
     mean, std = labels.mean(0), np.maximum(labels.std(0), 1e-3)  # cos of the heading error may not vary
     targets = torch.from_numpy((labels - mean) / std).float()
     fold = plan_folds(samples.plan, config.task_folds, seed)
+    folds = int(fold.max()) + 1
     estimates = torch.zeros_like(targets)
     generator = torch.Generator().manual_seed(seed)
     template, inputs = policy.task, EstimatorInputs(policy, samples)
@@ -112,9 +116,8 @@ def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False)
                   torch.from_numpy(std))
     template.set_statistics(*statistics)
     with torch.random.fork_rng():  # the head's batches and flow noise draw as without the fit
-        for k in tqdm(range(config.task_folds + 1), desc="fitting the task estimator", unit="fit",
-                      disable=not progress):
-            if k < config.task_folds:
+        for k in tqdm(range(folds + 1), desc="fitting the task estimator", unit="fit", disable=not progress):
+            if k < folds:
                 estimator = TaskEstimator(*template.arguments)
                 estimator.set_statistics(*statistics)
                 held_out = np.flatnonzero(fold == k)
@@ -125,7 +128,7 @@ def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False)
     samples.task_estimate = estimates
     np.save(out / ESTIMATES, estimates.numpy())
     error = (estimates.numpy() - targets.numpy()) * std
-    report = {"frames": len(targets), "plans": int(len(set(samples.plan.tolist()))), "folds": config.task_folds,
+    report = {"frames": len(targets), "plans": int(len(set(samples.plan.tolist()))), "folds": folds,
               "steps_per_fit": config.task_steps,
               "cross_fitted_rmse": dict(zip(TARGETS, np.sqrt((error ** 2).mean(0)).round(4).tolist())),
               "target_std": dict(zip(TARGETS, labels.std(0).round(4).tolist()))}

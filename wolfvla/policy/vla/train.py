@@ -103,16 +103,35 @@ def policy_features(dataset: Path | str, image: bool, state: str = "full") -> tu
 
 
 def make_config(dataset: Path | str, image: bool = True, state: str = "full", **overrides):
-    """A WolfVLAConfig for the dataset, with ``overrides`` (``--set key=value``) applied."""
+    """A WolfVLAConfig for the dataset, with ``overrides`` (``--set key=value``) applied. A
+    ``proprio`` policy (no world pose) estimates the task in the base frame unless
+    ``task_frame`` is given: the default polar frame needs the pose to move its goal."""
     from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
 
     known = {f.name for f in fields(WolfVLAConfig)}
     unknown = sorted(set(overrides) - known)
     if unknown:
         raise ValueError(f"unknown WOLF-VLA setting(s) {unknown}")
+    if state == "proprio":
+        overrides = {"task_frame": "base", **overrides}
     inputs, outputs = policy_features(dataset, image, state)
     return WolfVLAConfig(input_features=inputs, output_features=outputs, device="cpu", push_to_hub=False,
                          **overrides)
+
+
+def set_input_statistics(policy, samples, stats: dict) -> None:
+    """The fast head's standardisation of what it reads beside the state (the tags' numbers,
+    the clone's features), over the training frames as the state's (``stats``: the samples'
+    ``training_statistics``); a task fit reads the numbers standardised the same way."""
+    from wolfvla.policy.vla.processor_wolfvla import training_statistics
+
+    if policy.config.expert == "mlp" and policy.config.numeric_tags:
+        numeric = samples.numeric[samples.choices[samples.local_episode, 0]].flatten(1).numpy()
+        numeric_stats = training_statistics(numeric, samples.raw_action)["observation.state"]
+        policy.set_numeric_statistics(numeric_stats["mean"], numeric_stats["std"])
+    if samples.clone is not None:
+        feature_stats = training_statistics(samples.clone.numpy(), samples.raw_action)["observation.state"]
+        policy.set_clone_statistics(stats["observation.state"], feature_stats["mean"], feature_stats["std"])
 
 
 def _last_checkpoint(out: Path) -> Path | None:
@@ -173,13 +192,7 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
     batch_size = batch_size_for(settings, config)
 
     policy = WolfVLAPolicy(config)
-    if config.expert == "mlp" and config.numeric_tags:  # over the frames, as the state's
-        numeric = samples.numeric[samples.choices[samples.local_episode, 0]].flatten(1).numpy()
-        numeric_stats = training_statistics(numeric, samples.raw_action)["observation.state"]
-        policy.set_numeric_statistics(numeric_stats["mean"], numeric_stats["std"])
-    if samples.clone is not None:
-        feature_stats = training_statistics(samples.clone.numpy(), samples.raw_action)["observation.state"]
-        policy.set_clone_statistics(stats["observation.state"], feature_stats["mean"], feature_stats["std"])
+    set_input_statistics(policy, samples, stats)
     shut_until = int(config.vl_warmup_fraction * settings.steps) if config.expert == "mlp" and \
         config.vl_path == "gated" else 0
     preprocessor, postprocessor = make_wolfvla_pre_post_processors(config, stats)
