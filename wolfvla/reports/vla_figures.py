@@ -59,6 +59,8 @@ def architecture_figure(policy, path: Path | str | None = None):
     }
     arrows = [("image", "evis"), ("text", "elang"), ("evis", "adapter"), ("elang", "adapter"),
               ("state", "proprio"), ("adapter", "dit"), ("proprio", "dit"), ("dit", "out")]
+    if getattr(policy, "task", None) is not None and policy.task.needs_state:  # the pose moves its goal
+        arrows.append(("state", "adapter"))
     fig, ax = plt.subplots(figsize=(9, 3.4))
     w, h = 1.15, 0.7
     for x, y, text, colour in boxes.values():
