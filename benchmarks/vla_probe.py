@@ -1,7 +1,8 @@
 """The walk-forward probe ladder: which inputs let WOLF-VLA's head learn to walk.
 
     .venv/bin/python benchmarks/vla_probe.py --out data/probe [--rungs wolfvla ...] [--seeds 0 1] \\
-        [--states full proprio] [--jobs 2] [--steps 25000]
+        [--states full proprio] [--jobs 2] [--steps 25000] [--records benchmarks/results]
+    .venv/bin/python benchmarks/vla_probe.py --from-records benchmarks/results
 
 1. generates the probe dataset into ``OUT/dataset`` (20 walk-forward plans of the training
    split, a nominal and 2 DART rollouts each: ``wolfvla generate --preset tiny --families
@@ -12,7 +13,9 @@
    ``OUT/<rung>[-proprio]/seed<S>/train`` and evaluates it closed loop in MuJoCo into
    ``OUT/<rung>[-proprio]/seed<S>/`` (the protocol's ``episodes.jsonl``, ``aggregate.csv``);
 4. writes ``OUT/vla_probe.md``: success with its 95% Wilson interval, falls, training
-   wall-clock and samples/s per rung, beside the expert.
+   wall-clock and samples/s per rung, beside the expert. ``--records`` copies it and the
+   runs' small records to ``DIR/vla_probe.md`` and ``DIR/vla_probe/``; ``--from-records DIR``
+   rewrites that table from every run published there.
 
 Every piece resumes: a finished dataset, cache, training or evaluation is not redone, a
 killed one continues (training from its last checkpoint, evaluation from its records).
@@ -235,8 +238,8 @@ def summary(folder: Path) -> dict:
     row = {"n": len(records), "success": sum(r["success"] for r in records), "fell": sum(r["fell"] for r in records),
            "progress": float(np.median([r["steps"] / r["reference_steps"] for r in records])),
            "eval_s": sum(r["wall_s"] for r in records)}
-    log = folder / "train" / "train_log.csv"
-    if log.exists():
+    log = next((p for p in (folder / "train" / "train_log.csv", folder / "train_log.csv") if p.exists()), None)
+    if log is not None:  # a run's own folder, or its published records (flat)
         rows = list(csv.DictReader(log.open()))
         row["train_min"] = float(rows[-1]["elapsed_s"]) / 60
         row["samples_per_s"] = float(np.median([float(r["samples_per_s"]) for r in rows[1:] or rows]))
@@ -263,7 +266,10 @@ def commit() -> str:
     return done.stdout.strip() or "unknown"
 
 
-def write_table(out: Path, rungs: list[str], states: list[str], seeds: list[int]) -> Path:
+def write_table(out: Path, rungs: list[str], states: list[str], seeds: list[int], path: Path | None = None,
+                command: str | None = None) -> Path:
+    """The table of every finished run under ``out`` into ``path`` (``out/vla_probe.md``);
+    ``command``: what made it (the probe's own command line by default)."""
     from wolfvla.intervals import rate_with_interval
 
     lines = ["# The walk-forward probe ladder", "",
@@ -287,11 +293,11 @@ def write_table(out: Path, rungs: list[str], states: list[str], seeds: list[int]
         if len(found) > 1:
             lines.append(f"| **{rung}** | {state} | all | **{rate_with_interval(pooled[0], pooled[1])}** | "
                          f"{pooled[2]} | | | | | seeds pooled |")
+    command = command or (f"benchmarks/vla_probe.py --out {out} --rungs {' '.join(rungs)} --states "
+                          f"{' '.join(states)} --seeds {' '.join(map(str, seeds))}")
     lines += ["", f"Every evaluated run under `{out}`; each run's settings are in its `wolfvla_train.json`. "
-                  f"Last published by `benchmarks/vla_probe.py --out {out} --rungs {' '.join(rungs)} --states "
-                  f"{' '.join(states)} --seeds {' '.join(map(str, seeds))}` at commit {commit()} on "
-                  f"{time.strftime('%Y-%m-%d')}."]
-    path = out / "vla_probe.md"
+                  f"Last published by `{command}` at commit {commit()} on {time.strftime('%Y-%m-%d')}."]
+    path = path or out / "vla_probe.md"
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -331,9 +337,23 @@ def publish(out: Path, records: Path) -> None:
     publish_records(out / "vla_probe.md", runs, out, records, "vla_probe")
 
 
+def rewrite_from_records(records: Path) -> Path:
+    """``records/vla_probe.md`` written again from the published runs in ``records/vla_probe``
+    (their notes kept), with no ``data/``: a probe run that lost its ``data/probe`` publishes
+    its own runs beside the committed ones, then the table is made from all of them."""
+    target = records / "vla_probe.md"
+    notes = target.read_text().partition(NOTES)[2] if target.exists() else ""
+    write_table(records / "vla_probe", [], [], [], path=target,
+                command=f"benchmarks/vla_probe.py --from-records {records}")
+    target.write_text(target.read_text() + (f"\n{NOTES}{notes}" if notes else ""))
+    return target
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--out", required=True, type=Path)
+    parser.add_argument("--out", type=Path)
+    parser.add_argument("--from-records", type=Path, metavar="DIR",
+                        help="only rewrite DIR/vla_probe.md from the runs published in DIR/vla_probe (no data/)")
     parser.add_argument("--rungs", nargs="+", default=list(RUNGS), choices=list(RUNGS), metavar="NAME")
     parser.add_argument("--seeds", nargs="+", type=int, default=[0])
     parser.add_argument("--states", nargs="+", default=["full"], choices=["full", "proprio"])
@@ -342,6 +362,13 @@ def main() -> None:
     parser.add_argument("--records", type=Path, metavar="DIR",
                         help="also copy the table and every run's small records here (e.g. benchmarks/results)")
     args = parser.parse_args()
+    if args.from_records is not None:
+        if not (args.from_records / "vla_probe").is_dir():
+            parser.error(f"--from-records {args.from_records}: no vla_probe/ folder of published runs")
+        print(rewrite_from_records(args.from_records).read_text())
+        return
+    if args.out is None:
+        parser.error("--out is required (or --from-records DIR)")
     if args.jobs < 1 or args.steps < 1:
         parser.error("--jobs and --steps must be at least 1")
     os.environ.setdefault("OMP_NUM_THREADS", "1")

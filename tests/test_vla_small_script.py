@@ -1,12 +1,15 @@
 """``benchmarks/vla_small.py --train-only``: the cache is built and every run trains in its
 study folder, and nothing is examined (no expert, no clone, no evaluation), so a long study
-can train in one session and be examined in the next."""
+can train in one session and be examined in the next; and ``benchmarks/vla_probe.py
+--from-records``, the probe's table made from its published records alone."""
 
 from __future__ import annotations
 
 import importlib.util
 import sys
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -46,3 +49,30 @@ def test_train_only_trains_every_run_and_examines_nothing(tmp_path, monkeypatch)
                                               "task_vision_width=32", "task_vision_dropout=0.0", "vl_free_nats=2.0"]
     assert "--resume" in free
     assert not (out / "vla_small.md").exists()
+
+
+def test_the_probe_table_is_rewritten_from_published_records_alone(tmp_path, monkeypatch):
+    """``vla_probe.py --from-records DIR``: every run published under ``DIR/vla_probe`` (flat
+    records, no checkpoints) makes a row, the training figures read from its flat
+    ``train_log.csv``, and the reading after the notes marker survives."""
+    import json
+
+    probe = load("vla_probe")
+    records = tmp_path / "results"
+    run = records / "vla_probe" / "wolfvla" / "seed0"
+    run.mkdir(parents=True)
+    episode = {"success": True, "fell": False, "steps": 110, "reference_steps": 100, "wall_s": 3.0}
+    (run / "episodes.jsonl").write_text("\n".join(json.dumps({**episode, "success": k < 3}) for k in range(4)))
+    (run / "aggregate.csv").write_text("")
+    (run / "train_log.csv").write_text("step,loss,grad_norm,lr,samples_per_s,elapsed_s,vl_nats\n"
+                                       "50,0.5,1,1e-3,3000,60,\n100,0.25,1,1e-3,5000,120,\n")
+    (records / "vla_probe.md").write_text(f"old table\n\n{probe.NOTES}\n## A reading\n")
+    monkeypatch.setattr(sys, "argv", ["vla_probe.py", "--from-records", str(records)])
+    probe.main()
+    table = (records / "vla_probe.md").read_text()
+    row = next(line for line in table.splitlines() if line.startswith("| wolfvla | full | 0 |"))
+    assert "(3/4)" in row and "| 1.10 | 2.0 | 5000 | 0.250 |" in row
+    assert "old table" not in table and table.endswith(f"{probe.NOTES}\n## A reading\n")
+    monkeypatch.setattr(sys, "argv", ["vla_probe.py", "--from-records", str(tmp_path / "nothing")])
+    with pytest.raises(SystemExit):
+        probe.main()
