@@ -6,8 +6,9 @@ hour; closed loop decides.
     .venv/bin/python benchmarks/task_fit.py --dataset data/small/dataset
         [--cache data/small/study/cache] [--variants base_state polar polar_blind ...] [--seed 0]
 
-Each variant is WolfVLAConfig settings over ``head=regression, vl_path=task`` (and the camera
-on or off); the table gives the root-mean-square error of the goal's offset (x, y, metres) and
+Each variant is WolfVLAConfig settings over ``head=regression, vl_path=task`` and the
+estimator as it was first built (``TASK_BASE``: the base frame, a 32-wide view of the image,
+no dropout), and the camera on or off; the table gives the root-mean-square error of the goal's offset (x, y, metres) and
 of the heading error's sine and cosine, per family and overall. Writes
 ``benchmarks/results/task_fit.md``.
 """
@@ -21,7 +22,9 @@ from pathlib import Path
 
 from results_file import Results
 
-VARIANTS = {  # name: (WolfVLAConfig settings, camera on)
+# the estimator the variants change (the defaults until 2026-12-24, when polar_narrow's became them)
+TASK_BASE = {"task_frame": "base", "task_vision_width": 32, "task_vision_dropout": 0.0}
+VARIANTS = {  # name: (WolfVLAConfig settings over TASK_BASE, camera on)
     "base": ({}, True),
     "base_state": ({"task_state": True}, True),
     "world": ({"task_frame": "world"}, True),
@@ -45,7 +48,8 @@ def fitted(dataset: Path, cache_dir: Path, settings: dict, image: bool, seed: in
     from wolfvla.policy.vla.task_path import fit_task_path
     from wolfvla.policy.vla.train import make_config, set_input_statistics
 
-    config = make_config(dataset, image=image, state="full", head="regression", vl_path="task", **settings)
+    config = make_config(dataset, image=image, state="full", head="regression", vl_path="task",
+                         **{**TASK_BASE, **settings})
     config.device = "cpu"
     episodes = select_episodes(read_episodes_table(dataset), False, None, seed)
     cache = build_feature_cache(dataset, config.vl_refresh_every, cache_dir, progress=True,

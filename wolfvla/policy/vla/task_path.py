@@ -6,9 +6,9 @@ Why cross-fitting: an estimator fitted on the training episodes is nearly exact 
 in-sample estimates would trust them and fail closed loop. So the plans are split into
 ``task_folds`` groups (one per plan when there are fewer plans); each group's frames get
 the estimate of an estimator fitted on the other groups, as wrong as an unseen task's will
-be, and the head learns from those how
-far to trust the estimate beside the state and the tags' numbers. Closed loop reads
-the estimator fitted on every plan (the policy's own ``task`` module).
+be, and the head learns from those how far to trust the estimate beside the state and the
+tags' numbers. Closed loop reads the estimator fitted on every plan (the policy's own
+``task`` module).
 
 The targets are what the full state says (``goal_offsets``: the goal's offset in the base
 frame, the heading error), standardised (with ``task_frame`` world or polar the network's
