@@ -106,6 +106,9 @@ RUNGS = {r.name: r for r in [
     Rung("vl_variational_resampled", "vl_variational", {"instruction_resampling": True},
          why="the variational summary with resampled instructions"),
     Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
+    Rung("wolfvla_no_vl", "wolfvla", {"vl_path": "none"}, image=False,
+         why="the defaults without their vision-language path: the state and the tags' plain numbers alone (the "
+             "twin that says what the task estimate adds, with the world pose and without it)"),
     Rung("wolfvla_flow", None, FLOWING_DEFAULTS, image=True,
          why="the defaults until 2026-12-24: flowing one action, the variational VL summary"),
     Rung("default_clock", "wolfvla_flow", {"clock": True},
