@@ -28,6 +28,8 @@ RUNS = [  # (folder, who collected and how, how the clones were trained, the lea
     ("clone-e40", "40-epoch clone (the defaults)", "40 epochs", False),
     ("clone-e40-beta0", "40-epoch clone, beta 0 (the learner alone)", "40 epochs", False),
     ("clone-early", "8000-step clone (the defaults)", "40 epochs", True),
+    ("clone-early-clock", "8000-step clone (the defaults); round 1 collected again (seventeenth session), "
+     "each later round by the last round's seed-0 clock clone", "40 epochs, with the clock", False),
 ]
 EXTRA = [  # (run folder, its seed folders' pattern, round, label, who collected, how the clones were trained)
     ("clone-early", "clock/seed*", 1, "clone-early, clock", "8000-step clone (the defaults)",
