@@ -5,7 +5,8 @@ per family than the one before, and better than more DART data of the same size?
     .venv/bin/python benchmarks/dagger_small.py --policy data/small/study/eval/clone/clone.pt \\
         --dataset data/small/dataset --out data/small/dagger-clone [--rounds 3] [--beta 0.3] \\
         [--beta-decay 0.5] [--label-knot time|nearest] [--label-after-end] [--time-limit-factor F] \\
-        [--train-epochs E] [--workers 2] [--train-seeds 1 2] [--dart DART_DATASET] [--records benchmarks/results/dagger/clone]
+        [--train-epochs E] [--validation-episodes N] [--workers 2] [--train-seeds 1 2] [--dart DART_DATASET] \\
+        [--records benchmarks/results/dagger/clone]
 
 It runs ``wolfvla dagger`` (roll out, label, aggregate, retrain, validate) into
 ``OUT/rounds``, then examines the learner it started from (round 0) and every round's
@@ -181,14 +182,17 @@ def main() -> None:
                         help="cut DAgger episodes farther than M m from the plan (inf: keep all; before it, all kept)")
     parser.add_argument("--train-epochs", type=float, metavar="E",
                         help="retrain the clones E passes over each dataset (default: as the learner was trained)")
+    parser.add_argument("--validation-episodes", type=int, metavar="N",
+                        help="each round's validation: rollouts per cell (default: the preset's; a WOLF-VLA "
+                             "learner's validation costs as much as an exam, so fewer keep a round affordable)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--train-seeds", nargs="*", type=int, default=[], metavar="S",
                         help="clones of other seeds trained on every round's dataset and examined (clone only)")
     parser.add_argument("--dart", type=Path, metavar="DATASET", help="the DART-only dataset of equal frames")
     parser.add_argument("--records", type=Path, metavar="DIR", help="copy dagger.md and the records here")
     args = parser.parse_args()
-    if args.rounds < 1 or args.workers < 1:
-        parser.error("--rounds and --workers must be at least 1")
+    if args.rounds < 1 or args.workers < 1 or (args.validation_episodes is not None and args.validation_episodes < 1):
+        parser.error("--rounds, --workers and --validation-episodes must be at least 1")
     for name, dataset in (("--dataset", args.dataset), ("--dart", args.dart)):
         if dataset is not None and not (dataset / "meta" / "info.json").exists():
             parser.error(f"{name} {dataset} is not a LeRobot dataset (no meta/info.json)")
@@ -212,6 +216,8 @@ def main() -> None:
                            "--time-limit-factor", args.time_limit_factor,
                            "--max-phase-distance", args.max_phase_distance, *PROTOCOL,
                            *(["--train-epochs", str(args.train_epochs)] if args.train_epochs else []),
+                           *(["--validation-episodes", str(args.validation_episodes)]
+                             if args.validation_episodes else []),
                            "--workers", str(args.workers), *resume), logs / "dagger.log")
     rounds = json.loads((rounds_dir / "rounds.json").read_text())["rounds"]
     for record in rounds:
