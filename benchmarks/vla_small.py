@@ -4,12 +4,13 @@ closed loop in MuJoCo, per family with 95% Wilson intervals.
 
     .venv/bin/python benchmarks/vla_small.py --dataset data/small/dataset --out data/small/study \\
         [--seeds 0 1] [--states full proprio] [--rungs wolfvla clone_features ...] [--steps N] [--jobs 2] \\
-        [--records benchmarks/results/small] [--train-only]
+        [--clone-seeds 1 2] [--records benchmarks/results/small] [--train-only]
     .venv/bin/python benchmarks/vla_small.py --from-records benchmarks/results/small
 
 ``--out`` is laid out as a preset's results folder (``wolfvla.results_layout``):
-``eval/expert``, ``eval/clone``, ``eval/wolfvla/seed<S>`` (each seed's run and its
-evaluation; ``eval/wolfvla`` pools the seeds) and ``eval/wolfvla-proprio``; ``--rungs`` other than the
+``eval/expert``, ``eval/clone`` (and ``eval/clone-seed<S>`` with ``--clone-seeds``),
+``eval/wolfvla/seed<S>`` (each seed's run and its evaluation; ``eval/wolfvla`` pools the
+seeds) and ``eval/wolfvla-proprio``; ``--rungs`` other than the
 default (``vla_probe.RUNGS``, e.g. ``clone_features``, the control: the clone's features
 through the same head) train and are examined into ``ladder/<rung>[-proprio]/seed<S>``,
 each row of the table paired against the clone as the default's are. Every piece
@@ -52,6 +53,25 @@ def evaluated(policy: list[str], dataset: Path, folder: Path, workers: int, log:
 def reference(out: Path, dataset: Path, policy: str, workers: int = 1) -> Path:
     """The expert or the clone (fit from the dataset inside ``evaluate``) on the protocol."""
     return evaluated(["--policy", policy], dataset, out / "eval" / policy, workers, out / "logs" / f"{policy}.log")
+
+
+def clone_seed(out: Path, dataset: Path, seed: int) -> Path:
+    """The clone trained with another seed (``wolfvla train --policy clone``, the same
+    defaults as ``eval/clone``'s) and examined into ``eval/clone-seed<S>``: one clone's
+    success swings by several points with its seed, so a comparison with one clone can be
+    luck."""
+    folder, log = out / "eval" / f"clone-seed{seed}", out / "logs" / f"clone-seed{seed}.log"
+    checkpoint = folder / "train" / "clone.pt"
+    if not checkpoint.exists():
+        run_logged(wolfvla("train", "--policy", "clone", *PROTOCOL, "--dataset", str(dataset), "--seed", str(seed),
+                           "--out", str(folder / "train")), log)
+    return evaluated(["--policy", "clone", "--checkpoint", str(checkpoint)], dataset, folder, 1, log)
+
+
+def clone_seeds(out: Path) -> list[Path]:
+    """``eval/clone`` (seed 0) and every ``eval/clone-seed<S>`` that was examined."""
+    return [p.parent for p in [out / "eval" / "clone" / "aggregate.csv",
+                               *sorted(out.glob("eval/clone-seed*/aggregate.csv"))] if p.exists()]
 
 
 def vla(out: Path, dataset: Path, state: str, seed: int, steps: int | None, rung: str = "wolfvla",
@@ -156,6 +176,11 @@ def write_table(out: Path, command: str) -> Path:
     for policy in ("expert", "clone", "clone-8k"):  # clone-8k: trained a fixed 8000 steps, the old default
         if (out / "eval" / policy / "aggregate.csv").exists():
             lines.append(table_rows(policy, episodes(out / "eval" / policy)))
+        if policy == "clone" and len(clones := clone_seeds(out)) > 1:
+            lines += [table_rows(f"clone {folder.name.removeprefix('clone-')}", episodes(folder))
+                      for folder in clones[1:]]
+            lines.append(table_rows(f"**clone, {len(clones)} seeds pooled**",
+                                    [r for folder in clones for r in episodes(folder)]))
     for label, folders in vla_runs(out):
         for folder in folders:
             lines.append(table_rows(f"{label} {folder.name}", episodes(folder)))
@@ -241,6 +266,8 @@ def main() -> None:
     parser.add_argument("--rungs", nargs="+", default=["wolfvla"], choices=list(RUNGS), metavar="NAME",
                         help="the default (wolfvla) and/or rungs of the probe's ladder, e.g. clone_features (the "
                              "control: the clone's features through the same head); rungs go under OUT/ladder")
+    parser.add_argument("--clone-seeds", nargs="*", type=int, default=[], metavar="S",
+                        help="clones of other seeds beside eval/clone (seed 0), each examined into eval/clone-seed<S>")
     parser.add_argument("--steps", type=int, help="optimiser steps of each WOLF-VLA run (default: the preset's)")
     parser.add_argument("--jobs", type=int, default=2, help="runs trained and evaluated at once (1 core each)")
     parser.add_argument("--records", type=Path, metavar="DIR", help="copy the table and the records here")
@@ -273,6 +300,7 @@ def main() -> None:
     reference(args.out, args.dataset, "expert", workers=2)  # solves and caches every reference once
     with ThreadPoolExecutor(args.jobs) as runs:
         futures = [runs.submit(reference, args.out, args.dataset, "clone")]
+        futures += [runs.submit(clone_seed, args.out, args.dataset, seed) for seed in args.clone_seeds]
         futures += [runs.submit(vla, args.out, args.dataset, state, seed, args.steps, rung)
                     for rung in args.rungs for state in args.states for seed in args.seeds]
         for future in futures:

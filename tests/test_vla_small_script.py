@@ -76,3 +76,33 @@ def test_the_probe_table_is_rewritten_from_published_records_alone(tmp_path, mon
     monkeypatch.setattr(sys, "argv", ["vla_probe.py", "--from-records", str(tmp_path / "nothing")])
     with pytest.raises(SystemExit):
         probe.main()
+
+
+def test_clone_seeds_train_with_their_seed_and_pool_in_the_table(tmp_path, monkeypatch):
+    """``--clone-seeds``: each seed is trained by ``wolfvla train --seed S`` and examined from
+    its own checkpoint into ``eval/clone-seed<S>``; the table gives each seed's row and the
+    seeds pooled with ``eval/clone``."""
+    import json
+
+    study = load("vla_small")
+    commands = []
+    monkeypatch.setattr(study, "run_logged", lambda command, log: commands.append(command))
+    out, dataset = tmp_path / "study", tmp_path / "dataset"
+    study.clone_seed(out, dataset, 1)
+    train, examine = commands
+    assert train[train.index("wolfvla.cli") + 1] == "train" and train[train.index("--seed") + 1] == "1"
+    checkpoint = str(out / "eval" / "clone-seed1" / "train" / "clone.pt")
+    assert train[train.index("--out") + 1] == str(Path(checkpoint).parent)
+    assert examine[examine.index("wolfvla.cli") + 1] == "evaluate"
+    assert examine[examine.index("--checkpoint") + 1] == checkpoint
+    assert examine[examine.index("--out") + 1] == str(out / "eval" / "clone-seed1")
+    for folder, wins in (("clone", 1), ("clone-seed1", 2)):  # walk-forward: 1 of 2, then 2 of 2
+        (out / "eval" / folder).mkdir(parents=True, exist_ok=True)
+        (out / "eval" / folder / "aggregate.csv").write_text("")
+        (out / "eval" / folder / "episodes.jsonl").write_text("\n".join(
+            json.dumps({"family": "walk_forward", "key": f"wf/{k}", "success": k < wins, "fell": False})
+            for k in range(2)))
+    table = study.write_table(out, "test").read_text()
+    rows = {line.split(" | ")[0].strip("| *"): line for line in table.splitlines() if line.startswith("| ")}
+    assert "(1/2)" in rows["clone"] and "(2/2)" in rows["clone seed1"]
+    assert "(3/4)" in rows["clone, 2 seeds pooled"]
