@@ -387,3 +387,33 @@ def test_rounds_from_an_aggregate_are_numbered_on_from_its_last(one_round, learn
     assert len(new) and len(new) == len(old)  # one more round of the same plans, the old one kept
     assert (new["rollout_index"] >= 2000).all() and (old["rollout_index"] < 2000).all()
     assert not table.duplicated(["plan_id", "rollout_index"]).any()
+
+
+def test_a_wolfvla_learner_drives_a_round_from_its_own_observation(one_squat, tiny_vla, tmp_path):
+    """The main job's tiny WOLF-VLA as the learner (a LeRobot checkpoint: image, instruction
+    and state): it acts on part of the steps, the episode is recorded with its ego frames,
+    and every label is still the expert's feedback at the recorded state."""
+    from wolfvla.dagger.collect import collect
+    from wolfvla.dagger.plans import read_plans
+    from wolfvla.dagger.slots import DaggerJob
+    from wolfvla.dataset.references import load_reference
+    from wolfvla.generate import staging_for
+    from wolfvla.generate.staging import Staging
+    from wolfvla.scene.mjcf import build_robot
+    from wolfvla.sim.expert import FeedbackExpert
+
+    out = tmp_path / "round"
+    # the expert acts on 90% of the steps, so that the barely trained learner's share stays upright
+    collect(DaggerJob(replace(ROUND, beta=0.9), str(tiny_vla["run"]), str(one_squat[0])), out, keep_staging=True,
+            progress=False)
+    table = pd.read_parquet(out / EPISODES_TABLE)
+    assert list(table["rollout"]) == ["nominal", "dagger"] and table["learner"].iloc[1] == "wolfvla"
+    assert 0 < table["learner_share"].iloc[1] < 0.5
+    (key,) = json.loads(Staging(staging_for(out)).slot_marker("squat", 0).read_text())["episodes"]
+    arrays, _ = Staging(staging_for(out)).read_episode(key)
+    assert arrays["images"].shape[1:] == (224, 224, 3) and len(arrays["images"]) == len(arrays["state"])
+    plan = read_plans(one_squat[0])[0]
+    expert = FeedbackExpert(build_robot(plan.task().scene), load_reference(out, plan.row))
+    state = arrays["state"]
+    recomputed = np.array([expert.joint_targets(k, s[:32], s[32:]) - s[7:32] for k, s in enumerate(state)])
+    np.testing.assert_allclose(arrays["action"], recomputed, rtol=0, atol=1e-12)
