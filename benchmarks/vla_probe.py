@@ -109,6 +109,10 @@ RUNGS = {r.name: r for r in [
     Rung("wolfvla_no_vl", "wolfvla", {"vl_path": "none"}, image=False,
          why="the defaults without their vision-language path: the state and the tags' plain numbers alone (the "
              "twin that says what the task estimate adds, with the world pose and without it)"),
+    Rung("wolfvla_clock_default", "wolfvla", {"clock": True},
+         why="the defaults with the seconds since reset in the conditioning: a squat's start and end look alike to "
+             "a memoryless policy (on small the default's squat is 20/60, standing; the DAgger clones' squat rose "
+             "from 42% to 93% with the clock)"),
     Rung("wolfvla_flow", None, FLOWING_DEFAULTS, image=True,
          why="the defaults until 2026-12-24: flowing one action, the variational VL summary"),
     Rung("default_clock", "wolfvla_flow", {"clock": True},
