@@ -26,7 +26,7 @@ def _dit_boxes(policy, trained: str) -> dict:
 
 def _mlp_boxes(policy, trained: str) -> dict:
     c = policy.config
-    vl = policy.summary or policy.task
+    vl = policy.task if policy.task is not None else policy.summary
     if policy.task is not None:  # vl_path="task": a goal regressed from vision, words and numbers
         summary = f"task estimate ({c.task_frame})\ngoal offset, heading\n{_count(policy.task)}"
     else:

@@ -121,8 +121,9 @@ class WolfVLAConfig(PreTrainedConfig):
     at |0.2| after training; ``benchmarks/results/vla_probe.md``).
     The default is ``task`` with ``task_frame="polar"`` and the image through 4 values behind
     a 0.5 dropout: 79.5% over the seven tasks and 81.6% over the paper's four on `small` (two
-    seeds, the clone 75.3 / 81.8), where ``variational`` (the default until 2026-12-24; it held
-    18/20 on the probe) got 57.2% over the seven (seed 0).
+    seeds; the clone on the same data 82.1 / 86.4 over three seeds, ahead on walk-around and
+    squat), where ``variational`` (the default until 2026-12-24; it held 18/20 on the probe)
+    got 57.2% over the seven (seed 0).
     instruction_resampling (mlp training): each sample reads a random phrasing of its own
     plan's task (templates and training paraphrases filled with the plan's numbers), so
     the words stop naming the episode. Off by default: it was the one switch between the
