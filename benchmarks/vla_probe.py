@@ -310,6 +310,13 @@ def write_table(out: Path, rungs: list[str], states: list[str], seeds: list[int]
 
 
 NOTES = "<!-- notes: kept when the table is published again -->"
+
+
+def kept_notes(page: Path) -> str:
+    """The hand-written reading after ``NOTES`` in ``page``, marker included, to append to
+    the page's new table ("" when the page or its notes do not exist)."""
+    notes = page.read_text().partition(NOTES)[2] if page.exists() else ""
+    return f"\n{NOTES}{notes}" if notes else ""
 RECORDS = ("episodes.jsonl", "protocol.json", "aggregate.csv", "summary.json", "failures.md")
 TRAINING_RECORDS = ("wolfvla_train.json", "train_log.csv")
 
@@ -322,8 +329,7 @@ def publish_records(table: Path, runs: list[Path], out: Path, records: Path, sub
 
     records.mkdir(parents=True, exist_ok=True)
     target = records / table.name
-    notes = target.read_text().partition(NOTES)[2] if target.exists() else ""
-    target.write_text(table.read_text() + (f"\n{NOTES}{notes}" if notes else ""))  # the reading survives
+    target.write_text(table.read_text() + kept_notes(target))  # the reading survives
     for folder in runs:
         if not (folder / "aggregate.csv").exists():
             continue
@@ -349,10 +355,10 @@ def rewrite_from_records(records: Path) -> Path:
     (their notes kept), with no ``data/``: a probe run that lost its ``data/probe`` publishes
     its own runs beside the committed ones, then the table is made from all of them."""
     target = records / "vla_probe.md"
-    notes = target.read_text().partition(NOTES)[2] if target.exists() else ""
+    notes = kept_notes(target)
     write_table(records / "vla_probe", [], [], [], path=target,
                 command=f"benchmarks/vla_probe.py --from-records {records}")
-    target.write_text(target.read_text() + (f"\n{NOTES}{notes}" if notes else ""))
+    target.write_text(target.read_text() + notes)
     return target
 
 

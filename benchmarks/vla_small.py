@@ -245,12 +245,12 @@ def publish(out: Path, records: Path, dataset: Path) -> None:
 
 def rewrite_from_records(records: Path, command: str) -> Path:
     """``records/vla_small.md`` written again from ``records/eval``, its notes kept."""
-    from vla_probe import NOTES
+    from vla_probe import kept_notes
 
     target = records / "vla_small.md"
-    notes = target.read_text().partition(NOTES)[2] if target.exists() else ""
+    notes = kept_notes(target)
     write_table(records, command)
-    target.write_text(target.read_text() + (f"\n{NOTES}{notes}" if notes else ""))
+    target.write_text(target.read_text() + notes)
     print(target.read_text())
     return target
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 HERE = Path(__file__).parent
 sys.path.insert(0, str(HERE.parents[1]))
-from vla_probe import NOTES, commit  # noqa: E402
+from vla_probe import commit, kept_notes  # noqa: E402
 from vla_small import FAMILIES, average, episodes, family_rates  # noqa: E402
 
 from wolfvla.intervals import rate_with_interval  # noqa: E402
@@ -86,8 +86,7 @@ def main() -> None:
         if seeds:
             lines.append(row(run, who, trained, number, seeds, label))
     lines += ["", f"Made by `benchmarks/results/dagger/index.py` at commit {commit()}, from the records alone."]
-    notes = PAGE.read_text().partition(NOTES)[2] if PAGE.exists() else ""
-    PAGE.write_text("\n".join(lines) + "\n" + (f"\n{NOTES}{notes}" if notes else ""))
+    PAGE.write_text("\n".join(lines) + "\n" + kept_notes(PAGE))
     print(PAGE.read_text())
 
 
