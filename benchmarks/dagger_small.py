@@ -34,7 +34,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from vla_probe import commit, publish_records, report, run_logged, wolfvla  # noqa: E402
-from vla_small import FAMILIES, PROTOCOL, average, episodes, evaluated, family_rates  # noqa: E402
+from vla_small import FAMILIES, PROTOCOL, average, episodes, evaluated, family_rates, seeded_clone  # noqa: E402
 
 
 def policy_args(checkpoint: str) -> list[str]:
@@ -69,17 +69,6 @@ def learner_seed(checkpoint: str) -> int:
     from wolfvla.policy.clone.modeling_clone import ClonePolicy
 
     return ClonePolicy.load(checkpoint).config.seed
-
-
-def other_seed(dataset: Path, seed: int, folder: Path, workers: int, log: Path, settings: list[str]) -> Path:
-    """A clone trained on ``dataset`` with another seed (as the rounds train, ``settings``)
-    and examined: the clone's success swings with its seed, so one seed per round cannot say
-    whether the data helped."""
-    checkpoint = folder / "train" / "clone.pt"
-    if not checkpoint.exists():
-        run_logged(wolfvla("train", "--policy", "clone", *PROTOCOL, "--dataset", str(dataset), "--seed", str(seed),
-                           "--set", *settings, "--out", str(folder / "train")), log)
-    return examine(str(checkpoint), dataset, folder, workers, log)
 
 
 def frames(dataset: Path | str) -> tuple[int, int]:
@@ -230,11 +219,11 @@ def main() -> None:
     for seed in args.train_seeds:
         datasets = [(start, args.dataset)] + [(r["round"], Path(r["dataset"])) for r in rounds]
         for number, dataset in datasets:
-            other_seed(dataset, seed, args.out / "eval" / f"round-{number}-seed{seed}", args.workers,
-                       logs / f"round-{number}-seed{seed}.log", settings)
+            seeded_clone(dataset, seed, args.out / "eval" / f"round-{number}-seed{seed}", args.workers,
+                         logs / f"round-{number}-seed{seed}.log", settings)
     if args.dart is not None and clone_learner:  # trained as the learner was: its seed, size, length, clock
-        other_seed(args.dart, learner_seed(args.policy), args.out / "eval" / "dart", args.workers, logs / "dart.log",
-                   settings)
+        seeded_clone(args.dart, learner_seed(args.policy), args.out / "eval" / "dart", args.workers,
+                     logs / "dart.log", settings)
     elif args.dart is not None:
         fit_clone(args.dart, args.out / "eval" / "dart", args.workers, logs / "dart.log")
     table = write_table(args.out, args.policy, args.dataset, start, rounds, args.dart,

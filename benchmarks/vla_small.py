@@ -55,17 +55,21 @@ def reference(out: Path, dataset: Path, policy: str, workers: int = 1) -> Path:
     return evaluated(["--policy", policy], dataset, out / "eval" / policy, workers, out / "logs" / f"{policy}.log")
 
 
-def clone_seed(out: Path, dataset: Path, seed: int) -> Path:
-    """The clone trained with another seed (``wolfvla train --policy clone``, the same
-    defaults as ``eval/clone``'s) and examined into ``eval/clone-seed<S>``: one clone's
-    success swings by several points with its seed, so a comparison with one clone can be
-    luck."""
-    folder, log = out / "eval" / f"clone-seed{seed}", out / "logs" / f"clone-seed{seed}.log"
+def seeded_clone(dataset: Path, seed: int, folder: Path, workers: int, log: Path, settings: list[str] = ()) -> Path:
+    """A clone trained on ``dataset`` with ``seed`` (``wolfvla train --policy clone``, with
+    ``settings`` as its ``--set`` pairs) into ``folder/train`` and examined into ``folder``,
+    unless done: one clone's success swings by several points with its seed, so a
+    comparison with one clone can be luck."""
     checkpoint = folder / "train" / "clone.pt"
     if not checkpoint.exists():
         run_logged(wolfvla("train", "--policy", "clone", *PROTOCOL, "--dataset", str(dataset), "--seed", str(seed),
-                           "--out", str(folder / "train")), log)
-    return evaluated(["--policy", "clone", "--checkpoint", str(checkpoint)], dataset, folder, 1, log)
+                           *(["--set", *settings] if settings else []), "--out", str(folder / "train")), log)
+    return evaluated(["--policy", "clone", "--checkpoint", str(checkpoint)], dataset, folder, workers, log)
+
+
+def clone_seed(out: Path, dataset: Path, seed: int) -> Path:
+    """The study's clone (``eval/clone``'s defaults) with another seed, in ``eval/clone-seed<S>``."""
+    return seeded_clone(dataset, seed, out / "eval" / f"clone-seed{seed}", 1, out / "logs" / f"clone-seed{seed}.log")
 
 
 def clone_seeds(out: Path) -> list[Path]:
