@@ -5,12 +5,13 @@ hour; closed loop decides.
 
     .venv/bin/python benchmarks/task_fit.py --dataset data/small/dataset
         [--cache data/small/study/cache] [--variants base_state polar polar_blind ...] [--seed 0]
+        [--page task_fit]
 
 Each variant is WolfVLAConfig settings over ``head=regression, vl_path=task`` and the
 estimator as it was first built (``TASK_BASE``: the base frame, a 32-wide view of the image,
-no dropout), and the camera on or off; the table gives the root-mean-square error of the goal's offset (x, y, metres) and
+no dropout, the words at 32 values), and the camera on or off; the table gives the root-mean-square error of the goal's offset (x, y, metres) and
 of the heading error's sine and cosine, per family and overall. Writes
-``benchmarks/results/task_fit.md``.
+``benchmarks/results/task_fit.md`` (or ``--page``'s).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from pathlib import Path
 from results_file import Results
 
 # the estimator the variants change (the defaults until 2026-12-24, when polar_narrow's became them)
-TASK_BASE = {"task_frame": "base", "task_vision_width": 32, "task_vision_dropout": 0.0}
+TASK_BASE = {"task_frame": "base", "task_vision_width": 32, "task_vision_dropout": 0.0, "task_words_width": 32}
 VARIANTS = {  # name: (WolfVLAConfig settings over TASK_BASE, camera on)
     "base": ({}, True),
     "base_state": ({"task_state": True}, True),
@@ -31,6 +32,12 @@ VARIANTS = {  # name: (WolfVLAConfig settings over TASK_BASE, camera on)
     "polar": ({"task_frame": "polar"}, True),
     "polar_narrow": ({"task_frame": "polar", "task_vision_width": 4, "task_vision_dropout": 0.5}, True),
     "polar_blind": ({"task_frame": "polar"}, False),
+    "polar_blind_steps6000": ({"task_frame": "polar", "task_steps": 6000}, False),
+    "polar_blind_words4": ({"task_frame": "polar", "task_words_width": 4}, False),
+    "polar_narrow_words4": ({"task_frame": "polar", "task_vision_width": 4, "task_vision_dropout": 0.5,
+                             "task_words_width": 4}, True),
+    "polar_narrow_words2": ({"task_frame": "polar", "task_vision_width": 4, "task_vision_dropout": 0.5,
+                             "task_words_width": 2}, True),
 }
 
 
@@ -78,9 +85,12 @@ def main() -> None:
     parser.add_argument("--cache", type=Path, default=Path("data/small/study/cache"))
     parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--page", default="task_fit",
+                        help="the results page written, benchmarks/results/PAGE.md (a run of a few variants "
+                             "can go to a page of its own instead of replacing the whole table)")
     args = parser.parse_args()
 
-    out = Results("task_fit", "The task estimator's cross-fitted error per family", timed=False)
+    out = Results(args.page, "The task estimator's cross-fitted error per family", timed=False)
     out.line(f"{args.dataset}, seed {args.seed}; RMSE on plans the fit never saw: goal x, y (m), sin and cos "
              "of the heading error")
     out.line()

@@ -113,6 +113,10 @@ RUNGS = {r.name: r for r in [
          why="the defaults with the seconds since reset in the conditioning: a squat's start and end look alike to "
              "a memoryless policy (on small the default's squat is 20/60, standing; the DAgger clones' squat rose "
              "from 42% to 93% with the clock)"),
+    Rung("wolfvla_words4", "wolfvla", {"task_words_width": 4},
+         why="the defaults with the instruction's words reaching the task estimator as 4 values, not 32: at 32 the "
+             "fit learns each training plan's goal from its sentence (walk-around's goal missed by 0.12-0.14 m "
+             "cross-fitted, benchmarks/results/task_fit_words.md)"),
     Rung("wolfvla_flow", None, FLOWING_DEFAULTS, image=True,
          why="the defaults until 2026-12-24: flowing one action, the variational VL summary"),
     Rung("default_clock", "wolfvla_flow", {"clock": True},

@@ -271,11 +271,15 @@ def test_task_frame_is_checked(tiny_vla):
         WolfVLAPolicy(make_config(tiny_vla["dataset"], state="proprio", task_frame="polar"))
 
 
-def test_the_estimators_vision_width_and_dropout_reach_its_network():
+def test_the_estimators_vision_and_words_widths_and_dropout_reach_its_network():
     policy = WolfVLAPolicy(small_config(vl_path="task", task_frame="polar", task_vision_width=4,
-                                        task_vision_dropout=0.5, task_width=16))
+                                        task_vision_dropout=0.5, task_width=16, task_words_width=3))
     vision, frames = policy.task.vision, len(policy.config.frame_offsets)
-    assert vision[-1].out_features == 4 and vision[1].p == 0.5
-    assert policy.task.net[0].in_features == 32 + 4 * frames + policy.numeric_mean.numel()
+    assert vision[-1].out_features == 4 and vision[1].p == 0.5 and policy.task.words.out_features == 3
+    assert policy.task.net[0].in_features == 3 + 4 * frames + policy.numeric_mean.numel()
+    twin = type(policy.task)(*policy.task.arguments)  # the cross-fit's fresh estimators are built alike
+    assert twin.words.out_features == 3 and twin.net[0].in_features == policy.task.net[0].in_features
     with pytest.raises(ValueError, match="task_vision"):
         small_config(vl_path="task", task_vision_dropout=1.0)
+    with pytest.raises(ValueError, match="task_words_width"):
+        small_config(vl_path="task", task_words_width=0)

@@ -162,6 +162,11 @@ class WolfVLAConfig(PreTrainedConfig):
     the goal by 0.26 m (x, cross-fitted on `small`), without it by 0.08 m, and with the
     image at 4 values behind a dropout of 0.5 by 0.09 m (``benchmarks/results/task_fit.md``):
     a wide view of the scene names the training plan.
+    task_words_width (``vl_path="task"``): the instruction's averaged token states reach the
+    estimator projected to this many values. The words must say which task the tags' numbers
+    belong to; at 32 they also tell one training plan's sentence from another's, and the
+    camera-off polar fit missed walk-around's goal by 0.12 / 0.13 m (x / y, cross-fitted on
+    `small`), at 4 by 0.06 / 0.07 m (``benchmarks/results/task_fit_words.md``).
     origin_shift_m (mlp training, raw full state, plain numbers): each sample's episode may
     seem to have started up to this many metres further back along its task's axis, its
     world position and its tag's number grown alike, so that only their difference (how
@@ -202,6 +207,7 @@ class WolfVLAConfig(PreTrainedConfig):
     task_frame: str = "polar"
     task_vision_width: int = 4
     task_vision_dropout: float = 0.5
+    task_words_width: int = 32
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
     clock: bool = False
@@ -279,6 +285,8 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError(f"hidden_dim {self.hidden_dim} is not divisible by num_heads {self.num_heads}")
         if self.task_state and (self.expert != "mlp" or self.vl_path != "task"):
             raise ValueError("task_state is a setting of the task estimator (expert='mlp', vl_path='task')")
+        if self.task_words_width < 1:
+            raise ValueError(f"need task_words_width >= 1, got {self.task_words_width}")
         if self.task_vision_width < 1 or not 0.0 <= self.task_vision_dropout < 1.0:
             raise ValueError(f"need task_vision_width >= 1 and 0 <= task_vision_dropout < 1, got "
                              f"{self.task_vision_width} and {self.task_vision_dropout}")

@@ -142,12 +142,12 @@ class TaskEstimator(nn.Module):
 
     def __init__(self, vision_channels: int | None, frames: int, language_dim: int, numeric_dim: int,
                  width: int, state_dim: int = 0, frame: str = "base", vision_width: int = TASK_PROJECTION,
-                 vision_dropout: float = 0.0):
+                 vision_dropout: float = 0.0, words_width: int = TASK_PROJECTION):
         super().__init__()
         if frame not in TASK_FRAMES:
             raise ValueError(f"frame must be one of {TASK_FRAMES}, got {frame!r}")
         self.arguments = (vision_channels, frames, language_dim, numeric_dim, width, state_dim, frame, vision_width,
-                          vision_dropout)  # a fresh twin's
+                          vision_dropout, words_width)  # a fresh twin's
         self.reads_state, self.frame = bool(state_dim), frame
         for name, size in (("pose_mean", POSE_DIM), ("pose_std", POSE_DIM), ("target_mean", TASK_DIM),
                            ("target_std", TASK_DIM)):
@@ -158,8 +158,11 @@ class TaskEstimator(nn.Module):
         # vision_dropout): a wide view of the scene lets the fit recognise a training plan
         self.vision = nn.Sequential(nn.LayerNorm(vision_channels), nn.Dropout(vision_dropout),
                                     nn.Linear(vision_channels, vision_width)) if vision_channels else None
-        self.words = nn.Linear(language_dim, TASK_PROJECTION)
-        inputs = TASK_PROJECTION + (vision_width * frames if vision_channels else 0) + numeric_dim + state_dim
+        # the words, too, projected to a few (words_width): they must say which task the tags'
+        # numbers belong to, and 32 values of them let the fit tell a training plan's sentence
+        # from another's and learn its goal by heart instead of reading the numbers
+        self.words = nn.Linear(language_dim, words_width)
+        inputs = words_width + (vision_width * frames if vision_channels else 0) + numeric_dim + state_dim
         self.net = nn.Sequential(nn.Linear(inputs, width), nn.ReLU(), nn.Linear(width, width), nn.ReLU(),
                                  nn.Linear(width, POLAR_DIM if frame == "polar" else TASK_DIM))
 

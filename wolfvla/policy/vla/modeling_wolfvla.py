@@ -153,7 +153,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
             self.task = TaskEstimator(VISION_CHANNELS if config.uses_images else None, len(config.frame_offsets),
                                       LANGUAGE_DIM, 4 * numeric_dim if numeric_dim else 0, config.task_width,
                                       state_dim if config.task_state else 0, config.task_frame,
-                                      config.task_vision_width, config.task_vision_dropout)
+                                      config.task_vision_width, config.task_vision_dropout, config.task_words_width)
         elif config.vl_path != "none":
             self.summary = VisionLanguageSummary(config.vl_path if config.vl_path in ("wide", "variational")
                                                  else "narrow",
