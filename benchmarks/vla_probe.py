@@ -117,6 +117,9 @@ RUNGS = {r.name: r for r in [
          why="the defaults with the instruction's words reaching the task estimator as 4 values, not 32: at 32 the "
              "fit learns each training plan's goal from its sentence (walk-around's goal missed by 0.12-0.14 m "
              "cross-fitted, benchmarks/results/task_fit_words.md)"),
+    Rung("wolfvla_words2", "wolfvla", {"task_words_width": 2},
+         why="the defaults with the words reaching the task estimator as 2 values (walk-around's goal missed by "
+             "0.05 / 0.03 m cross-fitted, squat's by 0.14 m in x, benchmarks/results/task_fit_words.md)"),
     Rung("wolfvla_flow", None, FLOWING_DEFAULTS, image=True,
          why="the defaults until 2026-12-24: flowing one action, the variational VL summary"),
     Rung("default_clock", "wolfvla_flow", {"clock": True},

@@ -184,6 +184,10 @@ def test_paper_from_records_alone_pools_seeds_and_gives_intervals(studied, tmp_p
     merged = single.merge(pooled, on=["family", "horizon", "distractors"], suffixes=("", "_pooled"))
     assert len(merged) == len(single) and (merged["success"] == merged["success_pooled"]).all()
     assert json.loads((one / "summary.json").read_text())["config"]["seeds"] == ["seed0", "seed1"]
+    clone = records / "eval" / "clone"  # a policy's other seed examined beside it (vla_small.py --clone-seeds)
+    assert (clone / "aggregate.csv").exists()
+    shutil.copytree(clone, records / "eval" / "clone-seed1")
+    clone_n = 2 * len((clone / "episodes.jsonl").read_text().splitlines())
 
     out = tmp_path / "paper"
     assert main(["paper", "--preset", "tiny", "--results", str(records), "--out", str(out)]) == 0
@@ -196,6 +200,9 @@ def test_paper_from_records_alone_pools_seeds_and_gives_intervals(studied, tmp_p
     assert row.startswith(f"| wolfvla | {n} |") and f"(n={n})" in row  # the seven tasks' average
     counts = re.findall(r"\((\d+)/(\d+)\)", row)
     assert sum(int(total) for _, total in counts) == n and all(int(k) <= int(total) for k, total in counts)
+    assert next(line for line in intervals.splitlines() if line.startswith("| clone |")).startswith(
+        f"| clone | {clone_n} |")  # both seeds in one row, none of its own
+    assert "clone-seed1" not in intervals and "clone-seed1" not in (out / "table2.md").read_text()
     assert "**w/o vision**" in (out / "table3.md").read_text()
     assert "w/o vision" in (out / "table3_intervals.md").read_text()
     missing = json.loads((out / "paper.json").read_text())["missing"]

@@ -17,6 +17,7 @@ dataset's videos.
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -58,12 +59,28 @@ def records_presets(layout: RunsLayout) -> set[str]:
     return {json.loads(path.read_text())["protocol"]["dataset_preset"] for path in files}
 
 
-def evaluated_policies(layout: RunsLayout) -> dict[str, Path]:
-    """Every ``eval/<policy>`` folder with results, the paper's policies first."""
+def evaluated_policies(layout: RunsLayout) -> dict[str, list[Path]]:
+    """Every ``eval/<policy>`` folder with results, the paper's policies first; a policy's
+    other training seeds examined beside it as ``eval/<policy>-seed<S>`` (``vla_small.py
+    --clone-seeds``) are listed with it, so that its rows pool every seed's episodes."""
     root = layout.root / "eval"
     found = {p.name: p for p in sorted(root.iterdir()) if (p / "aggregate.csv").exists()} if root.is_dir() else {}
-    return {name: found[name] for name in [*[n for n in POLICY_ORDER if n in found],
-                                           *[n for n in found if n not in POLICY_ORDER]]}
+    siblings = {name: name.rsplit("-seed", 1)[0] for name in found
+                if re.fullmatch(r".+-seed\d+", name) and name.rsplit("-seed", 1)[0] in found}
+    policies = [n for n in found if n not in siblings]
+    return {name: [found[name], *[found[s] for s in sorted(siblings) if siblings[s] == name]]
+            for name in [*[n for n in POLICY_ORDER if n in policies], *[n for n in policies if n not in POLICY_ORDER]]}
+
+
+def evaluation_table(folders: list[Path]) -> pd.DataFrame | None:
+    """One policy's aggregate: its folder's, or its seeds' episodes aggregated together."""
+    from wolfvla.benchmark.results import pooled_aggregate
+
+    return read_aggregate(folders[0]) if len(folders) == 1 else pooled_aggregate(folders)
+
+
+def evaluation_episodes(folders: list[Path]) -> list[dict]:
+    return [r for folder in folders for r in read_episodes(folder)]
 
 
 def ablation_results(folder: Path | str) -> dict[str, pd.DataFrame]:
@@ -201,7 +218,7 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str, work: RunsLayou
     out.mkdir(parents=True, exist_ok=True)
     report = PaperReport()
     evaluated = evaluated_policies(layout)
-    tables = {name: read_aggregate(folder) for name, folder in evaluated.items()}
+    tables = {name: evaluation_table(folders) for name, folders in evaluated.items()}
     main = f"wolfvla run --preset {preset}"
 
     # Table I: WOLF-VLA in full, beside the paper's published GR00T success rows
@@ -230,7 +247,7 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str, work: RunsLayou
     # the same policies per task with n and 95% intervals (Table II's cells are averages)
     if tables:
         _write_table(out, "table2_intervals", success_intervals_table(
-            {name: read_episodes(folder) for name, folder in evaluated.items()}), report, INTERVALS_INTRO)
+            {name: evaluation_episodes(folders) for name, folders in evaluated.items()}), report, INTERVALS_INTRO)
 
     # Table III: the ablations
     variants = ablation_results(layout.ablations)
@@ -284,7 +301,7 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str, work: RunsLayou
         report.missing.append(("the robustness table (robustness/)", f"wolfvla robustness --preset {preset}"))
     records, borrowed = {}, []  # per policy: its evaluation's episodes, else its unpushed robustness ones
     for name in sorted({*evaluated, *pushed}, key=lambda n: (POLICY_ORDER.index(n) if n in POLICY_ORDER else 99, n)):
-        own = read_episodes(evaluated[name]) if name in evaluated else []
+        own = evaluation_episodes(evaluated[name]) if name in evaluated else []
         if not any(r.get("safety") for r in own) and name in pushed:
             own = read_episodes(robustness_root / name / "nominal")
             borrowed.append(name)
