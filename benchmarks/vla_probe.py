@@ -120,6 +120,11 @@ RUNGS = {r.name: r for r in [
     Rung("wolfvla_words2", "wolfvla", {"task_words_width": 2},
          why="the defaults with the words reaching the task estimator as 2 values (walk-around's goal missed by "
              "0.05 / 0.03 m cross-fitted, squat's by 0.14 m in x, benchmarks/results/task_fit_words.md)"),
+    Rung("wolfvla_body", "wolfvla", {"state_encoding": "body"},
+         why="the defaults with the head reading the state without the world x, y and yaw (the estimator still "
+             "moves its goal by them): where the goal is reaches the head only as the estimate and the tags' "
+             "numbers, as the parsed goal reaches the clone (on small the default's walk-around walks 1.55x the "
+             "reference's steps and stops 0.19 m off with its estimate 0.08 m off, the clone's 1.06x and 0.05 m)"),
     Rung("wolfvla_flow", None, FLOWING_DEFAULTS, image=True,
          why="the defaults until 2026-12-24: flowing one action, the variational VL summary"),
     Rung("default_clock", "wolfvla_flow", {"clock": True},
@@ -396,7 +401,7 @@ def main() -> None:
     dataset = prepare(args.out)
     evaluate_expert(args.out)
     todo = [(rung, state, seed) for rung in args.rungs for state in args.states for seed in args.seeds
-            if not (state == "proprio" and resolved(rung)[0].get("state_encoding") == "clone")]
+            if not (state == "proprio" and resolved(rung)[0].get("state_encoding") in ("clone", "body"))]
     with ThreadPoolExecutor(args.jobs) as pool:
         futures = {pool.submit(job, args.out, dataset, *spec, args.steps): spec for spec in todo}
         for future, spec in futures.items():

@@ -16,7 +16,7 @@ import pandas as pd
 import pytest
 import torch
 
-from wolfvla.policy.vla.modeling_wolfvla import CLONE_FEATURES, WolfVLAPolicy, clone_feature_dim
+from wolfvla.policy.vla.modeling_wolfvla import CLONE_FEATURES, WolfVLAPolicy, encoded_state_dim
 from wolfvla.policy.vla.processor_wolfvla import training_statistics
 
 from test_vla import small_config, synthetic_batch
@@ -175,7 +175,7 @@ def test_clone_encoding_reads_the_clones_features():
     policy = WolfVLAPolicy(config)
     text = "Walk forward <DIST>1.40 m</DIST> to the red cube"
     raw = features(states, Goal.from_instruction(text))
-    assert raw.shape[1] == clone_feature_dim()
+    assert raw.shape[1] == encoded_state_dim("clone")
     policy.set_clone_statistics(stats["observation.state"], raw.mean(0), raw.std(0) + 1.0)
     normalised = (torch.as_tensor(states, dtype=torch.float32) - stats["observation.state"]["mean"]) / \
         stats["observation.state"]["std"]
@@ -193,6 +193,35 @@ def test_clone_encoding_reads_the_clones_features():
         WolfVLAPolicy(WolfVLAConfig(input_features={"observation.state": PolicyFeature(FeatureType.STATE, (59,))},
                                     output_features={"action": PolicyFeature(FeatureType.ACTION, (25,))},
                                     state_encoding="clone", device="cpu", push_to_hub=False))
+
+
+def test_body_encoding_hides_where_the_robot_is_in_the_world():
+    """``state_encoding="body"``: two states that differ only in the world x, y and yaw give
+    the head the same conditioning; one that leans differs."""
+    from wolfvla.policy.clone.processor_clone import body_state
+
+    rng = np.random.default_rng(1)
+    states = rng.normal(size=(40, 63))
+    states[:, 3:7] = [0.0, 0.0, 0.0, 1.0]
+    stats = training_statistics(states, rng.normal(size=(40, 25)))
+    policy = WolfVLAPolicy(small_config(state_encoding="body", numeric_tags=False, vl_path="none"))
+    raw = body_state(states)
+    assert raw.shape[1] == encoded_state_dim("body") == 59
+    policy.set_clone_statistics(stats["observation.state"], raw.mean(0), raw.std(0) + 1.0)
+    moved = states.copy()
+    moved[:, :2] += [3.0, -2.0]
+    yaw = 0.7  # a turn about z: the quaternion (x, y, z, w)
+    moved[:, 3:7] = [0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)]
+    leaning = states.copy()
+    leaning[:, 3:7] = [np.sin(0.1), 0.0, 0.0, np.cos(0.1)]
+
+    def condition(raw_states):
+        normalised = (torch.as_tensor(raw_states, dtype=torch.float32) - stats["observation.state"]["mean"]) / \
+            stats["observation.state"]["std"]
+        return policy._condition({"observation.state": normalised, "task": ["Walk forward."] * len(raw_states)})
+
+    assert torch.allclose(condition(states), condition(moved), atol=1e-4)
+    assert not torch.allclose(condition(states), condition(leaning), atol=1e-2)
 
 
 def test_the_clock_reaches_the_head_and_counts_the_steps_since_reset():

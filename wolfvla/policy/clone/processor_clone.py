@@ -89,13 +89,20 @@ def goal_in_base_frame(state: np.ndarray, goal: Goal) -> np.ndarray:
     return np.stack([c * dx + s * dy, -s * dx + c * dy, np.sin(error), np.cos(error)], axis=1)
 
 
-def features(state: np.ndarray, goal: Goal) -> np.ndarray:
-    """The clone's inputs for a batch of states (N x 63) and one goal."""
+def body_state(state: np.ndarray) -> np.ndarray:
+    """[N, 59] the state without where the robot is in the world: base height, roll, pitch,
+    the joints and the velocities (no x, y or yaw; N x 63 states)."""
     state = np.atleast_2d(state)
     roll, pitch, _ = _roll_pitch_yaw(state)
+    return np.column_stack([state[:, 2], roll, pitch, state[:, 7:32], state[:, 32:63]]).astype(np.float32)
+
+
+def features(state: np.ndarray, goal: Goal) -> np.ndarray:
+    """The clone's inputs for a batch of states (N x 63) and one goal: the body's state,
+    the goal's offset in the base frame, the squat height and the family."""
+    state = np.atleast_2d(state)
     family = np.zeros((len(state), len(FAMILIES)))
     family[:, FAMILIES.index(goal.family)] = 1.0
     return np.column_stack([
-        state[:, 2], roll, pitch, state[:, 7:32], state[:, 32:63], goal_in_base_frame(state, goal),
-        np.full(len(state), goal.height), family,
+        body_state(state), goal_in_base_frame(state, goal), np.full(len(state), goal.height), family,
     ]).astype(np.float32)

@@ -34,7 +34,8 @@ from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 
 EXPERTS = ("mlp", "dit")
 HEADS = ("flow", "regression")
-STATE_ENCODINGS = ("raw", "clone")
+STATE_ENCODINGS = ("raw", "clone", "body")
+ENCODED_STATES = ("clone", "body")  # computed from the raw full state (the rest is read as observed)
 VL_PATHS = ("none", "wide", "narrow", "gated", "variational", "task")
 TASK_FRAMES = ("base", "world", "polar")  # the task estimator's (fast_head.TaskEstimator)
 FILMS = ("time+condition", "time", "none")
@@ -86,9 +87,13 @@ class WolfVLAConfig(PreTrainedConfig):
     ``none`` (the default: the plain MLP over [noisy chunk, time, conditioning], the
     prototype's), ``time`` (the flow time alone) or ``time+condition`` (the state and the
     numbers too; on the probe it fell more: ``benchmarks/results/vla_probe.md``).
-    state_encoding (mlp): ``raw`` (the normalised state as observed) or ``clone`` (the
+    state_encoding (mlp): ``raw`` (the normalised state as observed), ``clone`` (the
     clone's hand-made features: base-frame height, roll, pitch, joints, velocities and the
-    goal offset parsed from the tags; the probe's control rung; full state only).
+    goal offset parsed from the tags; the probe's control rung; full state only) or ``body``
+    (the same without the goal: the state without the world x, y and yaw, so that where the
+    goal is reaches the head only through the task estimate and the tags' numbers, as the
+    clone's parsed goal reaches the clone; full state only, the estimator still moving its
+    goal by the world pose).
     vl_path (mlp): how vision and language reach the head. ``none``; ``wide`` (masked-mean
     MiniLM, 384, and mean-pooled EfficientNet cells through 1280 -> 128, concatenated to the
     conditioning: what names the episode); ``narrow`` (the language tokens attention-pooled
@@ -323,8 +328,9 @@ class WolfVLAConfig(PreTrainedConfig):
             raise ValueError("WOLF-VLA needs observation.state among the input features")
         if self.action_feature is None:
             raise ValueError("WOLF-VLA needs an action output feature")
-        if self.expert == "mlp" and self.state_encoding == "clone" and self.robot_state_feature.shape[0] != 63:
-            raise ValueError("state_encoding=clone reads the full state (63: q, v with the free-flyer pose)")
+        if self.expert == "mlp" and self.state_encoding in ENCODED_STATES and self.robot_state_feature.shape[0] != 63:
+            raise ValueError(f"state_encoding={self.state_encoding} reads the full state (63: q, v with the "
+                             "free-flyer pose)")
         if len(self.image_features) > 1:
             raise ValueError(f"WOLF-VLA reads one camera (the ego view), got {list(self.image_features)}")
 

@@ -26,7 +26,7 @@ from lerobot.utils.constants import ACTION, OBS_STATE
 
 from wolfvla.policy.vla import flow
 from wolfvla.robot.rh5_constants import CONTROL_PERIOD_S
-from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
+from wolfvla.policy.vla.configuration_wolfvla import ENCODED_STATES, WolfVLAConfig
 from wolfvla.policy.vla.fast_head import TASK_DIM, FlowMLP, TaskEstimator, VisionLanguageSummary, masked_mean
 from wolfvla.policy.vla.networks import ActionExpert, VisionLanguageTokens
 
@@ -83,6 +83,24 @@ def clone_features(raw_states: np.ndarray, texts: list[str]) -> np.ndarray:
     return np.concatenate([features(s, Goal.from_instruction(t)) for s, t in zip(raw_states, texts)])
 
 
+def encoded_state(raw_states: np.ndarray, texts: list[str], encoding: str) -> np.ndarray:
+    """What ``state_encoding`` feeds the fast head in place of the normalised state, computed
+    from the raw full state: ``clone``, the clone's features; ``body``, the state without the
+    world pose (``processor_clone.body_state``: the task reaches the head only through the
+    estimate and the tags' numbers, as the clone's goal reaches the clone)."""
+    if encoding == "clone":
+        return clone_features(raw_states, texts)
+    if encoding == "body":
+        from wolfvla.policy.clone.processor_clone import body_state
+
+        return body_state(raw_states)
+    raise ValueError(f"state_encoding {encoding!r} is read as it is observed, not encoded")
+
+
+def encoded_state_dim(encoding: str) -> int:
+    return encoded_state(np.eye(1, 63, 6), ["Walk forward."], encoding).shape[1]
+
+
 def goal_offsets(raw_states: np.ndarray, texts: list[str]) -> np.ndarray:
     """[N, 4] what the full state says of how far each state's task still is (the goal's
     offset in the base frame and the heading error; ``vl_path="task"``'s regression target)."""
@@ -90,10 +108,6 @@ def goal_offsets(raw_states: np.ndarray, texts: list[str]) -> np.ndarray:
 
     goals = {t: Goal.from_instruction(t) for t in dict.fromkeys(texts)}
     return np.concatenate([goal_in_base_frame(s, goals[t]) for s, t in zip(raw_states, texts)]).astype(np.float32)
-
-
-def clone_feature_dim() -> int:
-    return clone_features(np.eye(1, 63, 6), ["Walk forward."]).shape[1]
 
 
 class WolfVLAPolicy(PreTrainedPolicy):
@@ -126,10 +140,11 @@ class WolfVLAPolicy(PreTrainedPolicy):
 
     def _build_fast_head(self, state_dim: int, action_dim: int, numeric_dim: int | None) -> None:
         config = self.config
-        if config.state_encoding == "clone":
-            # the clone's features are computed from the raw state: the normaliser's statistics
-            # and the features' own travel in model.safetensors (set by training)
-            condition = clone_feature_dim()
+        if config.state_encoding in ENCODED_STATES:
+            # the clone's features (or the body's state) are computed from the raw state: the
+            # normaliser's statistics and the features' own travel in model.safetensors (set by
+            # training; named clone_* for either)
+            condition = encoded_state_dim(config.state_encoding)
             for name, size in (("state_mean", state_dim), ("state_std", state_dim), ("clone_mean", condition),
                                ("clone_std", condition)):
                 self.register_buffer(name, torch.zeros(size) if name.endswith("mean") else torch.ones(size))
@@ -171,7 +186,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
             self.numeric_std.copy_(torch.as_tensor(std))
 
     def set_clone_statistics(self, state_stats: dict, feature_mean: np.ndarray, feature_std: np.ndarray) -> None:
-        """Training's normaliser statistics for ``state_encoding="clone"`` (saved with the weights)."""
+        """Training's normaliser statistics for an encoded state (``clone``, ``body``; saved with the weights)."""
         with torch.no_grad():
             self.state_mean.copy_(state_stats["mean"])
             self.state_std.copy_(state_stats["std"])
@@ -255,11 +270,12 @@ class WolfVLAPolicy(PreTrainedPolicy):
         if self.config.clock:  # a batch without it (closed loop): this episode's steps so far
             clock = batch.get(CLOCK)
             clock = self._clock(self._step, len(state)) if clock is None else clock
-        if self.config.state_encoding == "clone":
+        if self.config.state_encoding in ENCODED_STATES:
             features = batch.get(CLONE_FEATURES)
             if features is None:
                 raw = (state * self.state_std + self.state_mean).cpu().numpy()
-                features = torch.from_numpy(clone_features(raw, list(batch["task"]))).to(state.device)
+                features = torch.from_numpy(encoded_state(raw, list(batch["task"]),
+                                                          self.config.state_encoding)).to(state.device)
             state = (features - self.clone_mean) / self.clone_std
         if self.config.clock:
             state = torch.cat([state, clock.to(device=state.device, dtype=state.dtype).reshape(-1, 1)], dim=-1)

@@ -23,7 +23,7 @@ import torch
 from wolfvla.dataset import schema
 from wolfvla.dataset.writer import read_episodes_table
 from wolfvla.policy.vla.cache import FeatureCache, refresh_row
-from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
+from wolfvla.policy.vla.configuration_wolfvla import ENCODED_STATES, WolfVLAConfig
 from wolfvla.policy.vla.modeling_wolfvla import (CLOCK, CLOCK_SCALE_S, CLONE_FEATURES, LANGUAGE_MASK, LANGUAGE_STATES,
                                                  NUMERIC_TAGS, TASK_ESTIMATE, VISION_FEATURES)
 
@@ -106,9 +106,10 @@ class CachedSamples:
         state = np.stack(frames[schema.STATE_KEY].to_numpy()).astype(np.float32)
         texts = dict(zip(table["episode_index"], table["instruction"]))
         self.clone = None
-        if config.expert == "mlp" and config.state_encoding == "clone":  # from q, v before any state mode
-            from wolfvla.policy.vla.modeling_wolfvla import clone_features
-            self.clone = torch.from_numpy(clone_features(state, [texts[e] for e in frames["episode_index"]]))
+        if config.expert == "mlp" and config.state_encoding in ENCODED_STATES:  # from q, v before any state mode
+            from wolfvla.policy.vla.modeling_wolfvla import encoded_state
+            self.clone = torch.from_numpy(encoded_state(state, [texts[e] for e in frames["episode_index"]],
+                                                        config.state_encoding))
         self.task_labels = self.task_estimate = None
         if config.expert == "mlp" and config.vl_path == "task":  # what the full state says, before any mode
             from wolfvla.policy.vla.modeling_wolfvla import goal_offsets
