@@ -88,13 +88,6 @@ def pooled_runs(runs: list[Path]) -> tuple[list[dict], dict, list[dict], list[di
     return [r for part in per_run for r in part], summaries[0]["rom_normaliser"], protocols, summaries
 
 
-def pooled_aggregate(runs: list[Path]) -> pd.DataFrame:
-    """One table of several evaluations of a policy (its training seeds), their episodes
-    aggregated together, written nowhere (``pool_seeds`` writes one)."""
-    records, normaliser, _, _ = pooled_runs(runs)
-    return aggregate(records, normaliser["normaliser"])
-
-
 def pool_seeds(folder: Path | str) -> Path:
     """One evaluation of a policy trained with several seeds: ``folder/seed<S>/`` each hold
     the protocol's records of one seed's run, on the same protocol; their episodes are

@@ -72,11 +72,23 @@ def evaluated_policies(layout: RunsLayout) -> dict[str, list[Path]]:
             for name in [*[n for n in POLICY_ORDER if n in policies], *[n for n in policies if n not in POLICY_ORDER]]}
 
 
-def evaluation_table(folders: list[Path]) -> pd.DataFrame | None:
-    """One policy's aggregate: its folder's, or its seeds' episodes aggregated together."""
-    from wolfvla.benchmark.results import pooled_aggregate
+POOLED_RATES = ("success", "soft_success", "fell")  # per cell, weighted by its episodes
 
-    return read_aggregate(folders[0]) if len(folders) == 1 else pooled_aggregate(folders)
+
+def evaluation_table(folders: list[Path]) -> pd.DataFrame | None:
+    """One policy's aggregate: its folder's, or its seeds' cells pooled: episodes summed,
+    the rates weighted by them. The ROM columns are left out of a pooled one (pooling them
+    needs every step's record: ``wolfvla.benchmark.results.pool_seeds``, the examiner's)."""
+    if len(folders) == 1:
+        return read_aggregate(folders[0])
+    cells = ["family", "horizon", "distractors"]
+    tables = pd.concat([read_aggregate(folder) for folder in folders], ignore_index=True)
+    weighted = tables[list(POOLED_RATES)].mul(tables["episodes"], axis=0).assign(episodes=tables["episodes"])
+    grouped = pd.concat([tables[cells], weighted], axis=1).groupby(cells, sort=False, dropna=False).sum(min_count=1)
+    pooled = grouped[list(POOLED_RATES)].div(grouped["episodes"], axis=0).assign(episodes=grouped["episodes"])
+    nearest = tables.groupby(cells, sort=False, dropna=False)["min_nearest_train_distance"].min()
+    return pooled.assign(min_nearest_train_distance=nearest).reset_index()[
+        [*cells, "episodes", *POOLED_RATES, "min_nearest_train_distance"]]
 
 
 def evaluation_episodes(folders: list[Path]) -> list[dict]:
