@@ -31,16 +31,6 @@ def episodes(family: str):
     return config, episode_specs(config)
 
 
-def make_env(spec, config, policy):
-    from wolfvla.env.wolfvla_env import WolfVLAEnv
-
-    return WolfVLAEnv(family=spec.family, split=spec.split, horizon=spec.horizon, distractors=spec.distractors,
-                      instruction_mode=config.instruction, image=config.image if policy.needs_images else "off",
-                      state=config.state, start=config.start, push=config.push,
-                      time_limit_factor=config.time_limit_factor, criteria=config.criteria,
-                      camera_every=policy.image_every if policy.needs_images else 1)
-
-
 def estimates_of(policy, env, spec, whole: bool) -> tuple[list, object]:
     """The start-frame goals [(x, y)] the policy's estimator gave (first step, or every call
     to the end) and the instruction's goal."""
@@ -71,6 +61,7 @@ def main() -> None:
     import numpy as np
 
     from wolfvla.benchmark.lerobot_policy import LeRobotCheckpointPolicy
+    from wolfvla.benchmark.protocol import episode_env
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--policy", type=Path, required=True, help="a WOLF-VLA checkpoint (run/train)")
@@ -95,7 +86,7 @@ def main() -> None:
     out.line("|---|---|---|---:|---|---:|")
     misses = {True: [], False: []}
     for spec in specs:
-        env = make_env(spec, config, policy)
+        env = episode_env(policy, spec, config)
         (first, *_), goal = estimates_of(policy, env, spec, whole=False)
         env.close()
         miss = math.hypot(first[0] - goal.x, first[1] - goal.y)
@@ -112,7 +103,7 @@ def main() -> None:
         spec = next((s for s in specs if s.key == key), None)
         if spec is None:
             parser.error(f"--follow {key}: not one of the family's episodes")
-        env = make_env(spec, config, policy)
+        env = episode_env(policy, spec, config)
         points, goal = estimates_of(policy, env, spec, whole=True)
         steps = env.steps
         env.close()

@@ -227,18 +227,25 @@ def reference_normaliser(config: BenchmarkConfig, cache: ReferenceCache, workers
 
 
 # -- one episode ---------------------------------------------------------------------------------
+def episode_env(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: ReferenceCache | None = None):
+    """The environment of one episode as the protocol sets it (not yet reset): the camera
+    rendered only for a policy that reads it, at its own period."""
+    from wolfvla.env.wolfvla_env import WolfVLAEnv
+
+    return WolfVLAEnv(family=spec.family, split=spec.split, horizon=spec.horizon, distractors=spec.distractors,
+                      instruction_mode=config.instruction,
+                      image=config.image if policy.needs_images else "off", state=config.state,
+                      start=config.start, push=config.push, time_limit_factor=config.time_limit_factor,
+                      references=references, criteria=config.criteria,
+                      camera_every=getattr(policy, "image_every", 1) if policy.needs_images else 1)
+
+
 def run_episode(policy, spec: EpisodeSpec, config: BenchmarkConfig, references: ReferenceCache,
                 training: dict[str, list[dict]] | None = None) -> dict:
     from wolfvla.benchmark.unseen import nearest_training_distance
-    from wolfvla.env.wolfvla_env import WolfVLAEnv
     from wolfvla.ocp.feasibility import terrain_from_dict
 
-    env = WolfVLAEnv(family=spec.family, split=spec.split, horizon=spec.horizon, distractors=spec.distractors,
-                     instruction_mode=config.instruction,
-                     image=config.image if policy.needs_images else "off", state=config.state,
-                     start=config.start, push=config.push, time_limit_factor=config.time_limit_factor,
-                     references=references, criteria=config.criteria,
-                     camera_every=getattr(policy, "image_every", 1) if policy.needs_images else 1)
+    env = episode_env(policy, spec, config, references)
     start = time.perf_counter()
     observation, info = env.reset(seed=spec.scene_seed, options={"task_seed": spec.task_seed})
     episode = env.episode_record()  # the examiner's: never handed to a learned policy

@@ -71,12 +71,18 @@ def write_results(records: list[dict], table: pd.DataFrame, out: Path, policy: s
     write_text_atomically(out / "summary.json", json.dumps(summary, indent=1, default=str))
 
 
-def pooled_runs(runs: list[Path]) -> tuple[list[dict], dict, list[dict], list[dict]]:
-    """(every run's episode records, the reference set's normaliser record, the protocols,
-    the summaries) of several evaluations of one policy (its training seeds), after
-    checking that they ran the same episodes of one protocol (ValueError if not)."""
+def pool_seeds(folder: Path | str) -> Path:
+    """One evaluation of a policy trained with several seeds: ``folder/seed<S>/`` each hold
+    the protocol's records of one seed's run, on the same protocol; their episodes are
+    aggregated together into ``folder/aggregate.csv`` and ``summary.json`` (with the seeds
+    named), and ``folder/protocol.json`` is the seeds' common protocol. The seeds' own
+    folders keep the episodes; nothing is copied twice."""
     from wolfvla.files import read_json_lines
 
+    folder = Path(folder)
+    runs = sorted(p.parent for p in folder.glob("seed*/aggregate.csv"))
+    if not runs:
+        raise FileNotFoundError(f"no finished seed<S>/ evaluation under {folder}")
     protocols = [json.loads((run / "protocol.json").read_text()) for run in runs]
     summaries = [json.loads((run / "summary.json").read_text()) for run in runs]
     for run, protocol, summary in zip(runs[1:], protocols[1:], summaries[1:]):
@@ -84,21 +90,9 @@ def pooled_runs(runs: list[Path]) -> tuple[list[dict], dict, list[dict], list[di
             raise ValueError(f"{run} was examined on another protocol than {runs[0]}: seeds pool only on one protocol")
     per_run = [read_json_lines(run / "episodes.jsonl") for run in runs]
     if any(sorted(r["key"] for r in part) != sorted(r["key"] for r in per_run[0]) for part in per_run[1:]):
-        raise ValueError(f"{', '.join(str(r) for r in runs)} did not run the same episodes")
-    return [r for part in per_run for r in part], summaries[0]["rom_normaliser"], protocols, summaries
-
-
-def pool_seeds(folder: Path | str) -> Path:
-    """One evaluation of a policy trained with several seeds: ``folder/seed<S>/`` each hold
-    the protocol's records of one seed's run, on the same protocol; their episodes are
-    aggregated together into ``folder/aggregate.csv`` and ``summary.json`` (with the seeds
-    named), and ``folder/protocol.json`` is the seeds' common protocol. The seeds' own
-    folders keep the episodes; nothing is copied twice."""
-    folder = Path(folder)
-    runs = sorted(p.parent for p in folder.glob("seed*/aggregate.csv"))
-    if not runs:
-        raise FileNotFoundError(f"no finished seed<S>/ evaluation under {folder}")
-    records, normaliser, protocols, summaries = pooled_runs(runs)  # the reference set's record; its "normaliser" the values
+        raise ValueError(f"the seeds under {folder} did not run the same episodes")
+    records = [r for part in per_run for r in part]
+    normaliser = summaries[0]["rom_normaliser"]  # the reference set's record; its "normaliser" the values
     write_results(records, aggregate(records, normaliser["normaliser"]), folder, protocols[0]["policy"],
                   {**summaries[0]["config"], "seeds": [run.name for run in runs]}, normaliser)
     write_text_atomically(folder / "protocol.json", json.dumps(
