@@ -120,6 +120,11 @@ RUNGS = {r.name: r for r in [
     Rung("wolfvla_words2", "wolfvla", {"task_words_width": 2},
          why="the defaults with the words reaching the task estimator as 2 values (walk-around's goal missed by "
              "0.05 / 0.03 m cross-fitted, squat's by 0.14 m in x, benchmarks/results/task_fit_words.md)"),
+    Rung("wolfvla_labels", "wolfvla", {"task_training_estimate": "labels"},
+         why="the defaults with the head trained on the task estimate's targets (what the full state says) instead "
+             "of cross-fitted estimates 0.05-0.14 m off per plan: closed loop the default's walk-around estimate "
+             "stays 0.02-0.09 m from the goal while the robot stops 0.19-0.28 m short, and the same head with the "
+             "clone's exact goal succeeds 28/30 (benchmarks/results/task_estimate_walk_around.md)"),
     Rung("wolfvla_body", "wolfvla", {"state_encoding": "body"},
          why="the defaults with the head reading the state without the world x, y and yaw (the estimator still "
              "moves its goal by them): where the goal is reaches the head only as the estimate and the tags' "

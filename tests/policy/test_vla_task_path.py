@@ -117,6 +117,25 @@ def test_cross_fitted_estimates_are_honest_about_what_no_input_predicts(tmp_path
     assert in_sample < 0.7 * cross
 
 
+def test_with_labels_the_head_reads_the_targets_and_the_policy_still_fits_its_own_estimator(tmp_path):
+    """task_training_estimate=labels: the head's training estimates are the standardised
+    targets (no folds fitted), and the policy's own estimator, the one closed loop reads, is
+    still fitted on every plan."""
+    torch.manual_seed(0)
+    settings = dict(vl_path="task", task_steps=200, task_folds=5, task_width=32, **BASE)
+    policy = WolfVLAPolicy(small_config(task_training_estimate="labels", **settings))
+    samples = FakeSamples(policy.config)
+    report = fit_task_path(policy, samples, seed=0, out=tmp_path)
+    targets = (samples.task_labels - samples.task_labels.mean(0)) / np.maximum(samples.task_labels.std(0), 1e-3)
+    np.testing.assert_allclose(samples.task_estimate.numpy(), targets, atol=1e-6)
+    np.testing.assert_allclose(np.load(tmp_path / "task_estimates.npy"), targets, atol=1e-6)
+    assert report["folds"] == 0 and report["head_reads"] == "labels" and "cross_fitted_rmse" not in report
+    # fitted on every plan, it recognises each plan's constant (in sample, nearly exact)
+    assert report["in_sample_rmse"]["sin_heading_error"] < 0.5 * report["target_std"]["sin_heading_error"]
+    with pytest.raises(ValueError, match="task_training_estimate"):
+        small_config(task_training_estimate="truth", **settings)
+
+
 def test_an_estimator_that_reads_the_state_learns_what_only_the_state_says_and_follows_it_every_step(tmp_path):
     """task_state: the estimator reads the (normalised) state beside vision and words, so a
     target that only the state predicts is learnt across plans; closed loop the estimate is

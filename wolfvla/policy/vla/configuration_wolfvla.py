@@ -38,6 +38,7 @@ STATE_ENCODINGS = ("raw", "clone", "body")
 ENCODED_STATES = ("clone", "body")  # computed from the raw full state (the rest is read as observed)
 VL_PATHS = ("none", "wide", "narrow", "gated", "variational", "task")
 TASK_FRAMES = ("base", "world", "polar")  # the task estimator's (fast_head.TaskEstimator)
+TASK_TRAINING_ESTIMATES = ("cross_fitted", "labels")  # what the head reads as the estimate in training
 FILMS = ("time+condition", "time", "none")
 STATE_CONDITIONING = ("token", "token+adaln")
 TIME_SCHEDULES = ("beta", "uniform")
@@ -172,6 +173,15 @@ class WolfVLAConfig(PreTrainedConfig):
     belong to; at 32 they also tell one training plan's sentence from another's, and the
     camera-off polar fit missed walk-around's goal by 0.12 / 0.13 m (x / y, cross-fitted on
     `small`), at 4 by 0.06 / 0.07 m (``benchmarks/results/task_fit_words.md``).
+    task_training_estimate (``vl_path="task"``): what the head reads as the estimate in
+    training. ``cross_fitted`` (above): as wrong as an unseen task's will be, so the head
+    learns how far to trust it. ``labels``: the targets themselves (what the full state says),
+    so the head follows the estimate wherever it points, as the clone follows its parsed goal;
+    closed loop it reads the estimator fitted on every plan either way (no folds are fitted).
+    Why try it: trained on per-plan errors of 0.05-0.14 m, the default's walk-around stops
+    0.19-0.28 m short with its own estimate 0.02-0.09 m from the goal
+    (``benchmarks/results/task_estimate_walk_around.md``), where the same head with the clone's
+    exact goal succeeds 28/30.
     origin_shift_m (mlp training, raw full state, plain numbers): each sample's episode may
     seem to have started up to this many metres further back along its task's axis, its
     world position and its tag's number grown alike, so that only their difference (how
@@ -213,6 +223,7 @@ class WolfVLAConfig(PreTrainedConfig):
     task_vision_width: int = 4
     task_vision_dropout: float = 0.5
     task_words_width: int = 32
+    task_training_estimate: str = "cross_fitted"
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
     clock: bool = False
@@ -295,6 +306,9 @@ class WolfVLAConfig(PreTrainedConfig):
         if self.task_vision_width < 1 or not 0.0 <= self.task_vision_dropout < 1.0:
             raise ValueError(f"need task_vision_width >= 1 and 0 <= task_vision_dropout < 1, got "
                              f"{self.task_vision_width} and {self.task_vision_dropout}")
+        if self.task_training_estimate not in TASK_TRAINING_ESTIMATES:
+            raise ValueError(f"task_training_estimate must be one of {TASK_TRAINING_ESTIMATES}, got "
+                             f"{self.task_training_estimate!r}")
         if self.task_frame not in TASK_FRAMES:
             raise ValueError(f"task_frame must be one of {TASK_FRAMES}, got {self.task_frame!r}")
         if self.origin_shift_m < 0:

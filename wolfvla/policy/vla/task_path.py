@@ -98,7 +98,9 @@ def _predict(inputs: EstimatorInputs, estimator, frames: np.ndarray, block: int 
 def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False) -> dict:
     """Fit the cross-fitted estimates (set on ``samples``, saved to ``out/task_estimates.npy``)
     and the policy's own estimator on every plan; returns the fit's report (also
-    ``out/task_fit.json``). The head's numeric statistics must be set already."""
+    ``out/task_fit.json``). The head's numeric statistics must be set already. With
+    ``task_training_estimate="labels"`` the head's estimates are the targets themselves and
+    only the policy's own estimator is fitted (its report then gives the in-sample error)."""
     from tqdm import tqdm
 
     from wolfvla.policy.vla.fast_head import POSE_DIM, TaskEstimator
@@ -108,7 +110,8 @@ def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False)
     mean, std = labels.mean(0), np.maximum(labels.std(0), 1e-3)  # cos of the heading error may not vary
     targets = torch.from_numpy((labels - mean) / std).float()
     fold = plan_folds(samples.plan, config.task_folds, seed)
-    folds = int(fold.max()) + 1
+    labels_only = config.task_training_estimate == "labels"  # the head reads the targets: no folds to fit
+    folds = 0 if labels_only else int(fold.max()) + 1
     estimates = torch.zeros_like(targets)
     generator = torch.Generator().manual_seed(seed)
     template, inputs = policy.task, EstimatorInputs(policy, samples)
@@ -125,12 +128,17 @@ def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False)
                 estimates[held_out] = _predict(inputs, estimator, held_out)
             else:
                 _fit(inputs, template, np.arange(len(targets)), targets, config.task_steps, generator)
+    if labels_only:
+        estimates = targets.clone()
+        fitted = _predict(inputs, template, np.arange(len(targets)))  # in-sample: only how well it fits
+        error, kind = (fitted.numpy() - targets.numpy()) * std, "in_sample_rmse"
+    else:
+        error, kind = (estimates.numpy() - targets.numpy()) * std, "cross_fitted_rmse"
     samples.task_estimate = estimates
     np.save(out / ESTIMATES, estimates.numpy())
-    error = (estimates.numpy() - targets.numpy()) * std
     report = {"frames": len(targets), "plans": int(len(set(samples.plan.tolist()))), "folds": folds,
-              "steps_per_fit": config.task_steps,
-              "cross_fitted_rmse": dict(zip(TARGETS, np.sqrt((error ** 2).mean(0)).round(4).tolist())),
+              "steps_per_fit": config.task_steps, "head_reads": config.task_training_estimate,
+              kind: dict(zip(TARGETS, np.sqrt((error ** 2).mean(0)).round(4).tolist())),
               "target_std": dict(zip(TARGETS, labels.std(0).round(4).tolist()))}
     write_text_atomically(out / REPORT, json.dumps(report, indent=1))
     return report
