@@ -125,6 +125,16 @@ RUNGS = {r.name: r for r in [
              "of cross-fitted estimates 0.05-0.14 m off per plan: closed loop the default's walk-around estimate "
              "stays 0.02-0.09 m from the goal while the robot stops 0.19-0.28 m short, and the same head with the "
              "clone's exact goal succeeds 28/30 (benchmarks/results/task_estimate_walk_around.md)"),
+    Rung("wolfvla_no_dist", "wolfvla", {"head_dist_numbers": False},
+         why="the defaults with the head not reading the DIST tag's numbers (how far the walk was at the start; "
+             "the estimator still reads them, the head keeps their presence flags and the HEIGHT value): how far "
+             "the task is reaches it only as the estimate, as the clone reads only its goal's offset (walk-around's "
+             "L distances, 3.23-3.70 m, lie past every training one; there the default stops 0.15-0.30 m off "
+             "and the clone succeeds 10/10)"),
+    Rung("wolfvla_lowest_height", "wolfvla", {"lowest_height": True},
+         why="the defaults with a memory of the base's deepest drop since the episode's start beside the state: a "
+             "memoryless head sees the same standing robot before and after a squat, and the default's failed "
+             "squats mostly never went down (benchmarks/results/small/ladder/wolfvla_body)"),
     Rung("wolfvla_body", "wolfvla", {"state_encoding": "body"},
          why="the defaults with the head reading the state without the world x, y and yaw (the estimator still "
              "moves its goal by them): where the goal is reaches the head only as the estimate and the tags' "

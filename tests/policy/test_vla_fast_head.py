@@ -258,11 +258,58 @@ def test_training_samples_read_each_frames_clock():
     samples.frame = np.array([0, 1, 2, 0, 1])
     samples.end = np.array([3, 3, 3, 5, 5])
     samples.state, samples.action = torch.zeros(5, 63), torch.zeros(5, 25)
-    samples.clone = samples.task_estimate = samples.shifts = None
+    samples.clone = samples.task_estimate = samples.shifts = samples.height_drop_m = None
     samples.choices, samples.choice_count = torch.tensor([[0], [0]]), torch.tensor([1, 1])
     samples.local_episode = torch.tensor([0, 0, 0, 1, 1])
     clock = samples.batch(torch.tensor([2, 3, 4]))[CLOCK]
     assert torch.allclose(clock[:, 0], torch.tensor([2, 0, 1]) * 0.03 / CLOCK_SCALE_S)
+
+
+def test_the_lowest_height_remembers_the_deepest_drop_since_reset():
+    """lowest_height: closed loop the head reads how far the base has dropped below its start
+    at most (a squat that has ended reads its depth, one not begun reads 0); reset forgets."""
+    from wolfvla.policy.vla.modeling_wolfvla import LOWEST_HEIGHT
+
+    config = small_config(lowest_height=True, vl_path="none")
+    policy = WolfVLAPolicy(config).eval()
+    assert policy.head.linears[0].in_features == WolfVLAPolicy(small_config(vl_path="none")).head.linears[0].in_features + 1
+    batch = {k: v for k, v in synthetic_batch(config, b=1).items() if k not in ("action", "action_is_pad")}
+    column = 63  # after the raw state, before the tags' numbers
+    given = policy._condition({**batch, LOWEST_HEIGHT: torch.tensor([[0.4]])})
+    assert given[0, column].item() == pytest.approx(0.4)
+    seen, sample = [], policy._sample
+    policy._sample = lambda condition, context: seen.append(condition[0, column].item()) or sample(condition, context)
+    heights = [0.0, -0.5, -1.0, -0.3, 0.0]  # standardised base z: down into a squat and back up
+    for z in heights:
+        state = batch["observation.state"].clone()
+        state[0, 2] = z
+        policy.select_action({**batch, "observation.state": state})
+    assert seen == pytest.approx([0.0, 0.5, 1.0, 1.0, 1.0])
+    policy.reset()
+    policy.select_action(batch)
+    assert seen[-1] == 0.0
+    with pytest.raises(ValueError, match="lowest_height"):
+        small_config(lowest_height=True, expert="dit")
+
+
+def test_training_samples_read_each_frames_deepest_drop_in_the_states_units():
+    from wolfvla.policy.vla.modeling_wolfvla import LOWEST_HEIGHT
+    from wolfvla.policy.vla.samples import CachedSamples, height_drops
+
+    height = np.array([1.0, 0.9, 0.95, 1.0, 0.8, 0.7, 0.75])  # episodes of 4 and 3 frames
+    episode = np.array([3, 3, 3, 3, 5, 5, 5])
+    np.testing.assert_allclose(height_drops(height, episode), [0, 0.1, 0.1, 0.1, 0, 0.1, 0.1], atol=1e-6)
+    samples = CachedSamples.__new__(CachedSamples)
+    samples.config = small_config(lowest_height=True, vl_path="none", numeric_tags=False)
+    samples.frame, samples.end = np.array([0, 1, 2, 3, 0, 1, 2]), np.array([4, 4, 4, 4, 7, 7, 7])
+    samples.state, samples.action = torch.zeros(7, 63), torch.zeros(7, 25)
+    samples.state_scale = torch.full((63,), 0.05)
+    samples.clone = samples.task_estimate = samples.shifts = None
+    samples.height_drop_m = height_drops(height, episode)
+    samples.choices, samples.choice_count = torch.tensor([[0], [0]]), torch.tensor([1, 1])
+    samples.local_episode = torch.tensor([0, 0, 0, 0, 1, 1, 1])
+    drop = samples.batch(torch.tensor([0, 2, 6]))[LOWEST_HEIGHT]
+    assert torch.allclose(drop[:, 0], torch.tensor([0.0, 2.0, 2.0]), atol=1e-5)  # 0.1 m over a std of 0.05 m
 
 
 WALKS = ["Walk <DIST>1.00 m</DIST> to the red box.", "Walk <DIST>2.00 m</DIST> to the red box.",
@@ -298,7 +345,7 @@ def test_a_shifted_sample_keeps_the_goals_offset_and_its_action():
     samples.frame, samples.end = np.array([0, 1, 0, 1]), np.array([2, 2, 4, 4])
     samples.state, samples.action = torch.randn(4, 63), torch.randn(4, 25)
     samples.state_scale = torch.full((63,), 0.8)
-    samples.clone = samples.task_estimate = None
+    samples.clone = samples.task_estimate = samples.height_drop_m = None
     samples.choices, samples.choice_count = torch.tensor([[0], [1]]), torch.tensor([1, 1])
     samples.local_episode = torch.tensor([0, 0, 1, 1])
     samples.numeric = numeric_tag_tokens(WALKS[:2], 0)
@@ -375,6 +422,36 @@ def test_tag_numbers_reach_the_head_standardised():
     assert numeric[:, 1].std() < 0.1 and distance.std().item() == pytest.approx(1.0, abs=0.05)
     assert distance.mean().item() == pytest.approx(0.0, abs=1e-5)
     assert torch.equal(condition[:, 63], torch.zeros(20))  # a constant presence flag stays put, not blown up
+
+
+def test_without_dist_numbers_the_head_reads_only_the_height_and_the_estimator_still_reads_all():
+    """head_dist_numbers=False: the DIST values are gone from the head's conditioning (their
+    presence flags and the HEIGHT value stay), and the task estimator reads them as before."""
+    from wolfvla.policy.vla.language import numeric_tag_features
+
+    texts = [f"Squat in front of the red cube <DIST>{d:.2f} m</DIST> ahead, lowering your hips to "
+             f"<HEIGHT>{h:.2f} m</HEIGHT>, then stand up." for d, h in zip(np.linspace(1.2, 2.1, 20),
+                                                                        np.linspace(0.86, 0.98, 20))]
+    numeric = numeric_tag_features(texts, 0).flatten(1).numpy()
+    stats = training_statistics(numeric, np.zeros((20, 25)))["observation.state"]
+    conditions, estimates = {}, {}
+    for reads in (True, False):
+        torch.manual_seed(0)
+        policy = WolfVLAPolicy(small_config(vl_path="task", head_dist_numbers=reads)).eval()
+        policy.set_numeric_statistics(stats["mean"], stats["std"])
+        batch = synthetic_batch(policy.config, b=20)
+        batch = {**batch, "vision_features": batch["vision_features"].mean(dim=(-2, -1)), "task": texts,
+                 "numeric_tags": torch.from_numpy(numeric).reshape(20, 4, 2)}
+        conditions[reads] = policy._condition(batch)[:, 63:]
+        with torch.no_grad():
+            estimates[reads] = policy.vision_language(batch)[0]  # no estimate in the batch: the estimator's
+    distance, height = 1, 3 * 2 + 1  # the plain values after each field's presence flag
+    assert conditions[True][:, distance].std() > 0.5 and torch.equal(conditions[False][:, distance], torch.zeros(20))
+    torch.testing.assert_close(conditions[False][:, height], conditions[True][:, height])
+    assert conditions[False][:, height].std() > 0.5
+    torch.testing.assert_close(estimates[False], estimates[True])  # the estimator: the same inputs, the same output
+    with pytest.raises(ValueError, match="head_dist_numbers"):
+        small_config(vl_path="none", head_dist_numbers=False)
 
 
 def test_a_config_that_no_longer_describes_its_weights_is_refused(tmp_path):

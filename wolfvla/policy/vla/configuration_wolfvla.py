@@ -84,6 +84,14 @@ class WolfVLAConfig(PreTrainedConfig):
     frequencies, the failures upright between the training distances
     (``benchmarks/results/vla_probe.md``). The DiT reads them as four tokens, the MLP as
     part of its conditioning vector.
+    head_dist_numbers (mlp, ``vl_path="task"``): whether the head reads the DIST tag's
+    numbers (distance, lateral offset, angle) beside their presence flags and the HEIGHT
+    value; off, how far the task is reaches the head only as the task estimate, which the
+    estimator still works out from them, as the clone reads only its goal's offset. Why try
+    it: the DIST numbers say how far the walk was at the start, a constant of the episode;
+    walk-around's L distances (3.23-3.70 m) lie past every training one (1.22-3.38 m), and
+    there the default stops 0.15-0.30 m off where the clone, which never reads them,
+    succeeds 10/10.
     film (mlp): what modulates every layer (one shared FiLM) beside the concatenated inputs:
     ``none`` (the default: the plain MLP over [noisy chunk, time, conditioning], the
     prototype's), ``time`` (the flow time alone) or ``time+condition`` (the state and the
@@ -141,6 +149,14 @@ class WolfVLAConfig(PreTrainedConfig):
     state where a squat starts and where it ends, and the clock tells them apart (on `small`
     the clock clone squats 84/90 after DAgger round 1 where the clone without it gets 38/90,
     three seeds; ``benchmarks/results/dagger/clone-early``).
+    lowest_height (mlp, full state): how far the base has dropped below its height at the
+    episode's start, at most so far (in the state's standardised units), joins the
+    conditioning vector; closed loop the policy keeps it from its own observations since
+    ``reset``, training reads it from each frame's episode up to that frame. A memoryless
+    policy sees the same standing robot where a squat starts and where it has ended; this
+    memory tells them apart and, unlike the clock, does not care how late the squat began
+    (the default's failed squats mostly never went down: 0.007 m below the start after the
+    whole time limit, ``benchmarks/results/small/ladder/wolfvla_body``).
     vision_augmentation (mlp training): perturbed views (crop, shift, colour jitter) cached
     per refresh frame; each sample reads its clean frame or one of them (0: clean only).
     task_state (``vl_path="task"``): the estimator reads the state too (normalised as the
@@ -227,6 +243,7 @@ class WolfVLAConfig(PreTrainedConfig):
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
     clock: bool = False
+    lowest_height: bool = False
     vision_augmentation: int = 0
     origin_shift_m: float = 0.0
 
@@ -238,6 +255,7 @@ class WolfVLAConfig(PreTrainedConfig):
     max_instruction_tokens: int = 64
     numeric_tags: bool = True
     numeric_tag_frequencies: int = 0
+    head_dist_numbers: bool = True
     hidden_dim: int = 128
     num_heads: int = 4
     adapter_layers: int = 1
@@ -317,8 +335,13 @@ class WolfVLAConfig(PreTrainedConfig):
                                     or self.numeric_tag_frequencies):
             raise ValueError("origin_shift_m moves the raw world pose and the tags' plain numbers together: it needs "
                              "expert='mlp', state_encoding='raw', numeric_tags=True and numeric_tag_frequencies=0")
+        if not self.head_dist_numbers and (self.expert != "mlp" or self.vl_path != "task" or not self.numeric_tags):
+            raise ValueError("head_dist_numbers=False keeps the DIST numbers for the task estimator alone: it needs "
+                             "expert='mlp', vl_path='task' and numeric_tags=True")
         if self.clock and self.expert != "mlp":
             raise ValueError("clock is a setting of the fast head (expert='mlp')")
+        if self.lowest_height and self.expert != "mlp":
+            raise ValueError("lowest_height is a setting of the fast head (expert='mlp')")
         if self.expert == "dit" and (self.expert_layers < 2 or self.expert_layers % 2):
             raise ValueError("expert_layers must be even (cross- and self-attention blocks alternate)")
 

@@ -37,6 +37,8 @@ VISION_FEATURES, LANGUAGE_STATES, LANGUAGE_MASK, NUMERIC_TAGS, CLONE_FEATURES = 
 TASK_ESTIMATE = "task_estimate"  # vl_path=task: the cross-fitted estimate a training sample reads
 CLOCK = "clock"  # clock=True: seconds since the episode's start / CLOCK_SCALE_S, per sample [B, 1]
 CLOCK_SCALE_S = 10.0  # a 20 s episode's clock ends near 2, about the scale of the standardised state
+LOWEST_HEIGHT = "lowest_height"  # lowest_height=True: the base's drop from its start to its lowest so far [B, 1]
+BASE_HEIGHT = 2  # the full state's base z (q's third value)
 
 
 def vision_cells(image_size: int) -> int:
@@ -151,6 +153,13 @@ class WolfVLAPolicy(PreTrainedPolicy):
         else:
             condition = state_dim
         condition += int(config.clock)
+        if config.lowest_height:
+            from wolfvla.robot.state import state_dim as state_dimension
+
+            if state_dim != state_dimension("full"):
+                raise ValueError(f"lowest_height reads the base's height from the state: it needs the full state "
+                                 f"({state_dimension('full')} values), this one has {state_dim}")
+            condition += 1
         if numeric_dim:
             # standardised like the state (training sets them): scaled to [-1, 1] alone, a
             # distance varies by ~0.1 over the training plans and the head reads the
@@ -158,6 +167,12 @@ class WolfVLAPolicy(PreTrainedPolicy):
             self.register_buffer("numeric_mean", torch.zeros(4 * numeric_dim))
             self.register_buffer("numeric_std", torch.ones(4 * numeric_dim))
             condition += 4 * numeric_dim
+            if not config.head_dist_numbers:  # the DIST fields' values zeroed, their presence flags and HEIGHT kept
+                from wolfvla.policy.vla.language import NUMERIC_FIELDS
+
+                mask = torch.ones(4, numeric_dim)
+                mask[[NUMERIC_FIELDS.index(f) for f in NUMERIC_FIELDS if f != "height"], 1:] = 0.0
+                self.register_buffer("head_numeric_mask", mask.flatten(), persistent=False)
         if config.vl_path == "task":
             from wolfvla.robot.state import state_dim as state_dimension
 
@@ -200,6 +215,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
     def reset(self):
         """Start of an episode: the VL tokens, frame history and action queue are cleared."""
         self._step = self._refreshed_at = 0
+        self._start_height = self._lowest_height = None  # lowest_height: the base's z at the start, its minimum
         self._context = self._task_inputs = None  # task_state: the last refresh's vision and words
         self._frames: deque = deque(maxlen=self.config.vision_history * self.config.vision_history_gap + 1)
         self._queue: deque = deque()
@@ -240,6 +256,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
     @torch.no_grad()
     def select_action(self, batch: dict, **kwargs) -> Tensor:
         """The action for this control step [B, A] (normalised; the postprocessor scales it)."""
+        if self.config.lowest_height:  # every step, queued or not: the memory may not miss a dip
+            self._track_height(batch)
         if self.config.temporal_ensemble_coeff is None and self._queue:
             self._step += 1
             return self._queue.popleft()
@@ -279,10 +297,33 @@ class WolfVLAPolicy(PreTrainedPolicy):
             state = (features - self.clone_mean) / self.clone_std
         if self.config.clock:
             state = torch.cat([state, clock.to(device=state.device, dtype=state.dtype).reshape(-1, 1)], dim=-1)
+        if self.config.lowest_height:
+            state = torch.cat([state, self._height_drop(batch).to(device=state.device, dtype=state.dtype)], dim=-1)
         if not self.config.numeric_tags:
             return state
         numeric = (self._numeric(batch).flatten(1).to(state.dtype) - self.numeric_mean) / self.numeric_std
+        if not self.config.head_dist_numbers:
+            numeric = numeric * self.head_numeric_mask.to(numeric.dtype)
         return torch.cat([state, numeric], dim=-1)
+
+    def _track_height(self, batch: dict) -> None:
+        """Closed loop: remember the base's (normalised) height at the episode's first step and
+        the lowest it has been since."""
+        height = self._state(batch)[:, BASE_HEIGHT].detach().clone()
+        if self._start_height is None:
+            self._start_height = self._lowest_height = height
+        else:
+            self._lowest_height = torch.minimum(self._lowest_height, height)
+
+    def _height_drop(self, batch: dict) -> Tensor:
+        """[B, 1] how far the base has dropped below its start at most, in the state's
+        standardised units: a training batch carries it, closed loop the policy's memory."""
+        drop = batch.get(LOWEST_HEIGHT)
+        if drop is not None:
+            return drop.reshape(-1, 1)
+        if self._start_height is None:
+            self._track_height(batch)
+        return (self._start_height - self._lowest_height).reshape(-1, 1)
 
     def _clock(self, steps: int, batch_size: int) -> Tensor:
         """The clock feature after ``steps`` control steps, for every row of a batch."""

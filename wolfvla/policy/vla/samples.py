@@ -24,8 +24,9 @@ from wolfvla.dataset import schema
 from wolfvla.dataset.writer import read_episodes_table
 from wolfvla.policy.vla.cache import FeatureCache, refresh_row
 from wolfvla.policy.vla.configuration_wolfvla import ENCODED_STATES, WolfVLAConfig
-from wolfvla.policy.vla.modeling_wolfvla import (CLOCK, CLOCK_SCALE_S, CLONE_FEATURES, LANGUAGE_MASK, LANGUAGE_STATES,
-                                                 NUMERIC_TAGS, TASK_ESTIMATE, VISION_FEATURES)
+from wolfvla.policy.vla.modeling_wolfvla import (BASE_HEIGHT, CLOCK, CLOCK_SCALE_S, CLONE_FEATURES, LANGUAGE_MASK,
+                                                 LANGUAGE_STATES, LOWEST_HEIGHT, NUMERIC_TAGS, TASK_ESTIMATE,
+                                                 VISION_FEATURES)
 
 NORMALISER_EPS = 1e-8  # LeRobot's NormalizerProcessorStep adds it to the std
 
@@ -88,6 +89,13 @@ def pooled_vision(cache: FeatureCache, block: int = 256) -> torch.Tensor:
     return out
 
 
+def height_drops(height: np.ndarray, episode: np.ndarray) -> np.ndarray:
+    """[frames] float32: each frame's drop of the base below its episode's first frame, the
+    deepest up to that frame (frames ordered by episode and time, as ``CachedSamples``)."""
+    series = pd.Series(height).groupby(episode)
+    return (series.transform("first") - series.cummin()).to_numpy(np.float32)
+
+
 class CachedSamples:
     def __init__(self, dataset: Path | str, cache: FeatureCache, config: WolfVLAConfig, stats: dict | None = None,
                  episodes: pd.DataFrame | None = None, state_mode: str = "full",
@@ -129,6 +137,11 @@ class CachedSamples:
         start = np.maximum.accumulate(np.where(first, np.arange(len(frames)), 0))
         lengths = frames.groupby("episode_index")["frame_index"].transform("size").to_numpy()
         self.end = start + lengths  # one past each frame's episode's last global index
+        self.height_drop_m = None
+        if config.lowest_height:  # the base's drop from the episode's first frame to its lowest so far
+            if state.shape[1] <= BASE_HEIGHT or state_mode != "full":
+                raise ValueError("lowest_height reads the base's height: it needs the full state (--state full)")
+            self.height_drop_m = height_drops(state[:, BASE_HEIGHT], self.episode)
         phrasings = phrasings or {e: [t] for e, t in texts.items()}
         order = sorted(texts)  # episode -> its row of phrasing choices
         local = {e: k for k, e in enumerate(order)}
@@ -217,6 +230,8 @@ class CachedSamples:
             out[CLONE_FEATURES] = self.clone[i]
         if self.config.clock:  # frame k of an episode is its k-th control step, as closed loop counts them
             out[CLOCK] = torch.from_numpy(self.frame[i] * schema.CONTROL_PERIOD_S / CLOCK_SCALE_S).float()[:, None]
+        if self.height_drop_m is not None:  # in the state's standardised units, as closed loop measures it
+            out[LOWEST_HEIGHT] = torch.from_numpy(self.height_drop_m[i] / self.state_scale[BASE_HEIGHT].item())[:, None]
         if self.task_estimate is not None:
             out[TASK_ESTIMATE] = self.task_estimate[i]
         if self.shifts is not None:  # the world x, y are the state's first two values (q's base position)
