@@ -131,6 +131,11 @@ RUNGS = {r.name: r for r in [
              "the task is reaches it only as the estimate, as the clone reads only its goal's offset (walk-around's "
              "L distances, 3.23-3.70 m, lie past every training one; there the default stops 0.15-0.30 m off "
              "and the clone succeeds 10/10)"),
+    Rung("wolfvla_clone_inputs", "wolfvla", {"state_encoding": "body", "head_dist_numbers": False},
+         why="the defaults with the head reading what the clone reads in place of the goal: the body's state "
+             "(no world x, y, yaw) and of the tags only their presence flags and the HEIGHT value, the goal "
+             "reaching it only as the task estimate; state_encoding=body and head_dist_numbers=False each alone "
+             "left walk-around where it was (10/30, 12/27), each leaving the other's way to tell the plans apart"),
     Rung("wolfvla_lowest_height", "wolfvla", {"lowest_height": True},
          why="the defaults with a memory of the base's deepest drop since the episode's start beside the state: a "
              "memoryless head sees the same standing robot before and after a squat, and the default's failed "
