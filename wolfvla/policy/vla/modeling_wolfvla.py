@@ -41,6 +41,16 @@ LOWEST_HEIGHT = "lowest_height"  # lowest_height=True: the base's drop from its 
 BASE_HEIGHT = 2  # the full state's base z (q's third value)
 
 
+def require_full_state(state_dim: int, why: str, remedy: str = "") -> None:
+    """ValueError unless the state is the full one (q, v with the world pose): ``why`` names
+    the setting that reads it."""
+    from wolfvla.robot.state import state_dim as state_dimension
+
+    if state_dim != state_dimension("full"):
+        raise ValueError(f"{why}: it needs the full state ({state_dimension('full')} values), this one has "
+                         f"{state_dim}" + (f": {remedy}" if remedy else ""))
+
+
 def vision_cells(image_size: int) -> int:
     """Cells of EfficientNet's last feature map (stride 32): 49 at 224 px."""
     return (-(-image_size // 32)) ** 2
@@ -154,11 +164,7 @@ class WolfVLAPolicy(PreTrainedPolicy):
             condition = state_dim
         condition += int(config.clock)
         if config.lowest_height:
-            from wolfvla.robot.state import state_dim as state_dimension
-
-            if state_dim != state_dimension("full"):
-                raise ValueError(f"lowest_height reads the base's height from the state: it needs the full state "
-                                 f"({state_dimension('full')} values), this one has {state_dim}")
+            require_full_state(state_dim, "lowest_height reads the base's height from the state")
             condition += 1
         if numeric_dim:
             # standardised like the state (training sets them): scaled to [-1, 1] alone, a
@@ -174,12 +180,9 @@ class WolfVLAPolicy(PreTrainedPolicy):
                 mask[[NUMERIC_FIELDS.index(f) for f in NUMERIC_FIELDS if f != "height"], 1:] = 0.0
                 self.register_buffer("head_numeric_mask", mask.flatten(), persistent=False)
         if config.vl_path == "task":
-            from wolfvla.robot.state import state_dim as state_dimension
-
-            if config.task_frame != "base" and state_dim != state_dimension("full"):
-                raise ValueError(f"task_frame={config.task_frame!r} moves the goal by the state's world pose: it "
-                                 f"needs the full state ({state_dimension('full')} values), this one has {state_dim}: set "
-                                 f"task_frame='base'")
+            if config.task_frame != "base":
+                require_full_state(state_dim, f"task_frame={config.task_frame!r} moves the goal by the state's world "
+                                              "pose", "set task_frame='base'")
             self.task = TaskEstimator(VISION_CHANNELS if config.uses_images else None, len(config.frame_offsets),
                                       LANGUAGE_DIM, 4 * numeric_dim if numeric_dim else 0, config.task_width,
                                       state_dim if config.task_state else 0, config.task_frame,

@@ -139,7 +139,7 @@ class CachedSamples:
         self.end = start + lengths  # one past each frame's episode's last global index
         self.height_drop_m = None
         if config.lowest_height:  # the base's drop from the episode's first frame to its lowest so far
-            if state.shape[1] <= BASE_HEIGHT or state_mode != "full":
+            if state_mode != "full":
                 raise ValueError("lowest_height reads the base's height: it needs the full state (--state full)")
             self.height_drop_m = height_drops(state[:, BASE_HEIGHT], self.episode)
         phrasings = phrasings or {e: [t] for e, t in texts.items()}
