@@ -136,6 +136,15 @@ RUNGS = {r.name: r for r in [
              "(no world x, y, yaw) and of the tags only their presence flags and the HEIGHT value, the goal "
              "reaching it only as the task estimate; state_encoding=body and head_dist_numbers=False each alone "
              "left walk-around where it was (10/30, 12/27), each leaving the other's way to tell the plans apart"),
+    Rung("wolfvla_clone_family", "wolfvla_clone_inputs", {"state_encoding": "body_family"},
+         why="wolfvla_clone_inputs with the goal height and the family one-hot that the clone's parser reads from "
+             "the words (the clone's features without the goal's offset, which reaches the head only as the task "
+             "estimate): is what keeps walk-around short (12/30, the clone's features through the same head "
+             "28/30) the estimate in place of the parsed goal, or the family the head cannot tell?"),
+    Rung("wolfvla_task_family", "wolfvla", {"task_family": True},
+         why="the defaults with the task estimator also classifying the family from the words, its seven "
+             "probabilities reaching the head beside the goal: the learnt counterpart of wolfvla_clone_family's "
+             "parsed one-hot, so that the head can tell a walk-around from a walk forward without the parser"),
     Rung("wolfvla_lowest_height", "wolfvla", {"lowest_height": True},
          why="the defaults with a memory of the base's deepest drop since the episode's start beside the state: a "
              "memoryless head sees the same standing robot before and after a squat, and the default's failed "
@@ -349,7 +358,7 @@ def kept_notes(page: Path) -> str:
     the page's new table ("" when the page or its notes do not exist)."""
     notes = page.read_text().partition(NOTES)[2] if page.exists() else ""
     return f"\n{NOTES}{notes}" if notes else ""
-RECORDS = ("episodes.jsonl", "protocol.json", "aggregate.csv", "summary.json", "failures.md")
+RECORDS = ("episodes.jsonl", "protocol.json", "aggregate.csv", "summary.json", "failures.md", "baseline.json")
 TRAINING_RECORDS = ("wolfvla_train.json", "train_log.csv")
 
 
@@ -420,8 +429,10 @@ def main() -> None:
     started = time.time()
     dataset = prepare(args.out)
     evaluate_expert(args.out)
+    from wolfvla.policy.vla.configuration_wolfvla import ENCODED_STATES  # the clone's features need the full state
+
     todo = [(rung, state, seed) for rung in args.rungs for state in args.states for seed in args.seeds
-            if not (state == "proprio" and resolved(rung)[0].get("state_encoding") in ("clone", "body"))]
+            if not (state == "proprio" and resolved(rung)[0].get("state_encoding") in ENCODED_STATES)]
     with ThreadPoolExecutor(args.jobs) as pool:
         futures = {pool.submit(job, args.out, dataset, *spec, args.steps): spec for spec in todo}
         for future, spec in futures.items():

@@ -106,3 +106,56 @@ def test_clone_seeds_train_with_their_seed_and_pool_in_the_table(tmp_path, monke
     rows = {line.split(" | ")[0].strip("| *"): line for line in table.splitlines() if line.startswith("| ")}
     assert "(1/2)" in rows["clone"] and "(2/2)" in rows["clone seed1"]
     assert "(3/4)" in rows["clone, 2 seeds pooled"]
+
+
+def test_baselines_train_once_and_are_examined_both_ways(tmp_path, monkeypatch):
+    """``benchmarks/baselines_small.py``: a baseline trains with the budget, a killed one
+    resumes from its checkpoint, one killed before any checkpoint starts again, and each
+    is examined as LeRobot runs it and re-queried, its way and training written beside it."""
+    import json
+
+    baselines = load("baselines_small")
+    study = sys.modules["vla_small"]
+    dataset = tmp_path / "dataset"
+    (dataset / "meta").mkdir(parents=True)
+    (dataset / "meta" / "info.json").write_text("{}")
+    out = tmp_path / "study"
+    commands = []
+
+    def run(command, log):
+        commands.append(command)
+        target = Path(command[command.index("--out") + 1])
+        target.mkdir(parents=True, exist_ok=True)
+        if "train" in command:
+            (target / "baseline_train.json").write_text(json.dumps({"settings": {"steps": 7}, "wall_s": 60.0}))
+        else:
+            (target / "aggregate.csv").write_text("")
+
+    monkeypatch.setattr(baselines, "run_logged", run)
+    monkeypatch.setattr(study, "run_logged", run)
+    killed_late = baselines.checkpoint(out / "eval" / "act" / "train")
+    killed_late.mkdir(parents=True)
+    (killed_late / "train_config.json").write_text("{}")
+    killed_early = out / "eval" / "diffusion" / "train"
+    killed_early.mkdir(parents=True)
+    (killed_early / "stale").write_text("")
+    monkeypatch.setattr(sys, "argv", ["baselines_small.py", "--dataset", str(dataset), "--out", str(out),
+                                      "--budget-minutes", "20"])
+    baselines.main()
+    trains = [c for c in commands if c[c.index("wolfvla.cli") + 1] == "train"]
+    assert [c[c.index("--policy") + 1] for c in trains] == ["act", "diffusion"]
+    assert "--resume" in trains[0] and "--budget-minutes" not in trains[0]
+    assert trains[1][trains[1].index("--budget-minutes") + 1] == "20.0" and "--resume" not in trains[1]
+    assert not (killed_early / "stale").exists()
+    evaluations = {c[c.index("--out") + 1]: c for c in commands if c[c.index("wolfvla.cli") + 1] == "evaluate"}
+    assert sorted(evaluations) == sorted(str(out / "eval" / name)
+                                         for name in ("act", "act-requeried", "diffusion", "diffusion-requeried"))
+    requeried = evaluations[str(out / "eval" / "act-requeried")]
+    assert requeried[requeried.index("--policy-set") + 1:][:2] == ["n_action_steps=1", "temporal_ensemble_coeff=0.01"]
+    assert "--policy-set" not in evaluations[str(out / "eval" / "act")]
+    record = json.loads((out / "eval" / "act-requeried" / "baseline.json").read_text())
+    assert record["way"] == "requeried" and record["training"]["settings"]["steps"] == 7
+    # a second run finds everything done and runs nothing
+    commands.clear()
+    baselines.main()
+    assert commands == []

@@ -16,7 +16,7 @@ import pandas as pd
 import pytest
 import torch
 
-from wolfvla.policy.vla.modeling_wolfvla import CLONE_FEATURES, WolfVLAPolicy, encoded_state_dim
+from wolfvla.policy.vla.modeling_wolfvla import CLONE_FEATURES, WolfVLAPolicy, encoded_state, encoded_state_dim
 from wolfvla.policy.vla.processor_wolfvla import training_statistics
 
 from test_vla import small_config, synthetic_batch
@@ -476,3 +476,22 @@ def test_a_config_that_no_longer_describes_its_weights_is_refused(tmp_path):
     (folder / "config.json").write_text(json.dumps({**stored, "film": "none"}))
     with pytest.raises(RuntimeError, match="film"):
         LeRobotCheckpointPolicy(folder).reset(observation)
+
+
+def test_body_family_encoding_is_the_clone_features_without_the_goal_offset():
+    """``state_encoding="body_family"``: the clone's inputs but the goal's offset (the head
+    gets that from the task estimate): the family one-hot and the height stay, and two
+    instructions that differ only in their distance encode the same."""
+    from wolfvla.policy.clone.processor_clone import BODY_DIM, FAMILIES, body_state
+
+    rng = np.random.default_rng(2)
+    states = rng.normal(size=(5, 63))
+    states[:, 3:7] = [0.0, 0.0, 0.0, 1.0]
+    near = "Go to the blue box; it is <DIST>1.50 m away, 30 degrees left</DIST>."
+    far = "Go to the blue box; it is <DIST>3.10 m away, 30 degrees left</DIST>."
+    encoded = encoded_state(states, [near] * 5, "body_family")
+    assert encoded.shape == (5, encoded_state_dim("body_family")) == (5, BODY_DIM + 1 + len(FAMILIES))
+    np.testing.assert_allclose(encoded[:, :BODY_DIM], body_state(states))
+    assert encoded[:, BODY_DIM + 1 + FAMILIES.index("walk_around")].tolist() == [1.0] * 5
+    np.testing.assert_array_equal(encoded, encoded_state(states, [far] * 5, "body_family"))
+    assert not np.allclose(encoded_state(states, [near] * 5, "clone"), encoded_state(states, [far] * 5, "clone"))

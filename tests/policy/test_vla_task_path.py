@@ -302,3 +302,38 @@ def test_the_estimators_vision_and_words_widths_and_dropout_reach_its_network():
         small_config(vl_path="task", task_vision_dropout=1.0)
     with pytest.raises(ValueError, match="task_words_width"):
         small_config(vl_path="task", task_words_width=0)
+
+
+def test_task_family_is_read_from_the_words_and_reaches_the_head_as_probabilities(tmp_path):
+    """task_family: the estimator also classifies the family; its cross-fitted probabilities
+    follow the goal in what the head trains on (and reads closed loop), and a family the
+    words say is learnt for plans the fit never saw, where the goal's per-plan constant is not."""
+    from wolfvla.policy.clone.processor_clone import FAMILIES
+
+    torch.manual_seed(0)
+    settings = dict(vl_path="task", task_steps=200, task_folds=5, task_width=32, **BASE)
+    policy = WolfVLAPolicy(small_config(task_family=True, **settings))
+    assert policy.task.dim == TASK_DIM + len(FAMILIES)
+    samples = FakeSamples(policy.config)
+    # two sentences, each asking for its own family: plans 0-4 walk forward, 5-9 squat
+    samples.choices = torch.from_numpy((np.arange(10) >= 5).astype(np.int64))[:, None]
+    samples.language_states = torch.from_numpy(np.random.default_rng(3).normal(size=(2, 3, 384)).astype(np.float32))
+    samples.language_mask = torch.ones(2, 3, dtype=torch.bool)
+    samples.numeric = torch.zeros(2, 4, 2 * policy.config.numeric_tag_frequencies + 2)
+    samples.task_family = np.where(samples.plan >= 5, FAMILIES.index("squat"), FAMILIES.index("walk_forward"))
+    report = fit_task_path(policy, samples, seed=0, out=tmp_path)
+    assert samples.task_estimate.shape == (len(samples), TASK_DIM + len(FAMILIES))
+    probabilities = samples.task_estimate[:, TASK_DIM:]
+    np.testing.assert_allclose(probabilities.sum(-1).numpy(), 1.0, atol=1e-5)
+    assert report["cross_fitted_family_accuracy"] > 0.95  # chance is 0.5: plans it never saw
+    assert report["cross_fitted_rmse"]["sin_heading_error"] > 0.8 * report["target_std"]["sin_heading_error"]
+    # the head reads the goal and the seven probabilities; closed loop the estimator gives both
+    batch = synthetic_batch(policy.config, b=4)
+    batch = {**batch, "vision_features": batch["vision_features"].mean(dim=(-2, -1))}
+    condition = policy._condition(batch).shape[1]
+    assert policy.head.linears[0].in_features == 16 * 25 + 64 + condition + TASK_DIM + len(FAMILIES)
+    closed_loop, _ = policy.vision_language(batch)
+    assert closed_loop.shape == (4, TASK_DIM + len(FAMILIES))
+    np.testing.assert_allclose(closed_loop[:, TASK_DIM:].sum(-1).detach().numpy(), 1.0, atol=1e-5)
+    with pytest.raises(ValueError, match="task_family"):
+        small_config(task_family=True, vl_path="narrow")

@@ -18,6 +18,8 @@ from wolfvla.ocp.skills import SKILLS
 from wolfvla.scene.tasks import STANDOFF
 
 FAMILIES = tuple(SKILLS)
+BODY_DIM = 59  # body_state's columns
+GOAL_OFFSET = slice(BODY_DIM, BODY_DIM + 4)  # features' columns of goal_in_base_frame
 
 
 def family_from_instruction(text: str) -> str:

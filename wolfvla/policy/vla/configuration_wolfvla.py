@@ -34,8 +34,8 @@ from lerobot.optim.schedulers import CosineDecayWithWarmupSchedulerConfig
 
 EXPERTS = ("mlp", "dit")
 HEADS = ("flow", "regression")
-STATE_ENCODINGS = ("raw", "clone", "body")
-ENCODED_STATES = ("clone", "body")  # computed from the raw full state (the rest is read as observed)
+STATE_ENCODINGS = ("raw", "clone", "body", "body_family")
+ENCODED_STATES = ("clone", "body", "body_family")  # computed from the raw full state (the rest is read as observed)
 VL_PATHS = ("none", "wide", "narrow", "gated", "variational", "task")
 TASK_FRAMES = ("base", "world", "polar")  # the task estimator's (fast_head.TaskEstimator)
 TASK_TRAINING_ESTIMATES = ("cross_fitted", "labels")  # what the head reads as the estimate in training
@@ -102,7 +102,10 @@ class WolfVLAConfig(PreTrainedConfig):
     (the same without the goal: the state without the world x, y and yaw, so that where the
     goal is reaches the head only through the task estimate and the tags' numbers, as the
     clone's parsed goal reaches the clone; full state only, the estimator still moving its
-    goal by the world pose).
+    goal by the world pose) or ``body_family`` (the clone's features without the goal's
+    offset: ``body`` and the goal height and the family one-hot that the clone's parser
+    reads from the instruction's words; a diagnostic, the clone's inputs with the estimate
+    in place of the parsed goal).
     vl_path (mlp): how vision and language reach the head. ``none``; ``wide`` (masked-mean
     MiniLM, 384, and mean-pooled EfficientNet cells through 1280 -> 128, concatenated to the
     conditioning: what names the episode); ``narrow`` (the language tokens attention-pooled
@@ -198,6 +201,12 @@ class WolfVLAConfig(PreTrainedConfig):
     0.19-0.28 m short with its own estimate 0.02-0.09 m from the goal
     (``benchmarks/results/task_estimate_walk_around.md``), where the same head with the clone's
     exact goal succeeds 28/30.
+    task_family (``vl_path="task"``): the estimator also says which of the seven families the
+    instruction asks for (its logits fitted by cross-entropy on the dataset's family, beside
+    the goal's squared error), and the head reads the family's probabilities after the goal:
+    the task, from the words, in seven numbers that cannot name an episode. Without it the
+    head tells the families apart only by the tags' presence flags and the estimate, and a
+    goal 0.2 m to the side reads the same in a side-walk and at a walk-around's end.
     origin_shift_m (mlp training, raw full state, plain numbers): each sample's episode may
     seem to have started up to this many metres further back along its task's axis, its
     world position and its tag's number grown alike, so that only their difference (how
@@ -240,6 +249,7 @@ class WolfVLAConfig(PreTrainedConfig):
     task_vision_dropout: float = 0.5
     task_words_width: int = 32
     task_training_estimate: str = "cross_fitted"
+    task_family: bool = False
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
     clock: bool = False
@@ -329,6 +339,8 @@ class WolfVLAConfig(PreTrainedConfig):
                              f"{self.task_training_estimate!r}")
         if self.task_frame not in TASK_FRAMES:
             raise ValueError(f"task_frame must be one of {TASK_FRAMES}, got {self.task_frame!r}")
+        if self.task_family and (self.expert != "mlp" or self.vl_path != "task"):
+            raise ValueError("task_family is an output of the task estimator: it needs expert='mlp' and vl_path='task'")
         if self.origin_shift_m < 0:
             raise ValueError(f"origin_shift_m must be >= 0, got {self.origin_shift_m}")
         if self.origin_shift_m and (self.expert != "mlp" or self.state_encoding != "raw" or not self.numeric_tags

@@ -121,7 +121,9 @@ class TaskEstimator(nn.Module):
     the task still is (``TASK_DIM`` values, standardised), learnt by regression on what the
     full state says in training (``processor_clone.goal_in_base_frame``). The head cannot
     read an episode's name from four numbers that must predict the goal, and with the world
-    pose gone (``--state proprio``) the estimate is the only word on progress.
+    pose gone (``--state proprio``) the estimate is the only word on progress. With
+    ``families`` it also classifies the task's family (``task_family``): its probabilities
+    follow the goal in what the head reads (``dim`` values).
 
     Inputs: each refresh frame's pooled cells (LayerNorm, projected), the instruction's
     masked-mean token states (projected) and the tags' numbers (standardised as the head's).
@@ -142,13 +144,13 @@ class TaskEstimator(nn.Module):
 
     def __init__(self, vision_channels: int | None, frames: int, language_dim: int, numeric_dim: int,
                  width: int, state_dim: int = 0, frame: str = "base", vision_width: int = TASK_PROJECTION,
-                 vision_dropout: float = 0.0, words_width: int = TASK_PROJECTION):
+                 vision_dropout: float = 0.0, words_width: int = TASK_PROJECTION, families: int = 0):
         super().__init__()
         if frame not in TASK_FRAMES:
             raise ValueError(f"frame must be one of {TASK_FRAMES}, got {frame!r}")
         self.arguments = (vision_channels, frames, language_dim, numeric_dim, width, state_dim, frame, vision_width,
-                          vision_dropout, words_width)  # a fresh twin's
-        self.reads_state, self.frame = bool(state_dim), frame
+                          vision_dropout, words_width, families)  # a fresh twin's
+        self.reads_state, self.frame, self.families = bool(state_dim), frame, families
         for name, size in (("pose_mean", POSE_DIM), ("pose_std", POSE_DIM), ("target_mean", TASK_DIM),
                            ("target_std", TASK_DIM)):
             self.register_buffer(name, torch.zeros(size) if name.endswith("mean") else torch.ones(size))
@@ -164,7 +166,7 @@ class TaskEstimator(nn.Module):
         self.words = nn.Linear(language_dim, words_width)
         inputs = words_width + (vision_width * frames if vision_channels else 0) + numeric_dim + state_dim
         self.net = nn.Sequential(nn.Linear(inputs, width), nn.ReLU(), nn.Linear(width, width), nn.ReLU(),
-                                 nn.Linear(width, POLAR_DIM if frame == "polar" else TASK_DIM))
+                                 nn.Linear(width, (POLAR_DIM if frame == "polar" else TASK_DIM) + families))
 
     @property
     def needs_state(self) -> bool:
@@ -179,10 +181,23 @@ class TaskEstimator(nn.Module):
                                   (self.target_mean, target_mean), (self.target_std, target_std)):
                 buffer.copy_(torch.as_tensor(value, dtype=buffer.dtype))
 
+    @property
+    def dim(self) -> int:
+        """What the head reads: the goal's ``TASK_DIM`` and the family's probabilities."""
+        return TASK_DIM + self.families
+
     def from_pooled(self, vision: Tensor | None, words: Tensor, numeric: Tensor | None,
                     state: Tensor | None = None) -> Tensor:
         """The estimate (standardised) from the words already averaged ([B, 384]: fitting reads
-        them per text); ``state`` (normalised) when ``needs_state``."""
+        them per text); ``state`` (normalised) when ``needs_state``. With ``families`` the
+        family's probabilities follow the goal ([B, 4 + families])."""
+        goal, logits = self.parts(vision, words, numeric, state)
+        return goal if logits is None else torch.cat([goal, logits.softmax(-1)], dim=-1)
+
+    def parts(self, vision: Tensor | None, words: Tensor, numeric: Tensor | None,
+              state: Tensor | None = None) -> tuple[Tensor, Tensor | None]:
+        """The goal's estimate (standardised, [B, 4]) and the family's logits ([B, families],
+        None without them): what fitting scores, by squared error and cross-entropy."""
         if self.needs_state and state is None:
             raise ValueError(f"this task estimator reads the state (task_state=True or frame={self.frame!r}): pass it")
         parts = [self.words(words)]
@@ -193,11 +208,12 @@ class TaskEstimator(nn.Module):
         if self.reads_state:
             parts.append(state.float())
         out = self.net(torch.cat(parts, dim=-1))
+        out, logits = (out[:, :-self.families], out[:, -self.families:]) if self.families else (out, None)
         if self.frame == "base":
-            return out
+            return out, logits
         if self.frame == "polar":
             out = cartesian_goal(out)
-        return (self.into_base_frame(out, state.float()) - self.target_mean) / self.target_std
+        return (self.into_base_frame(out, state.float()) - self.target_mean) / self.target_std, logits
 
     def into_base_frame(self, goal: Tensor, state: Tensor) -> Tensor:
         """[B, 4] world-frame goals (x, y, sin, cos of the heading) as the base frame of each

@@ -27,7 +27,7 @@ from lerobot.utils.constants import ACTION, OBS_STATE
 from wolfvla.policy.vla import flow
 from wolfvla.robot.rh5_constants import CONTROL_PERIOD_S
 from wolfvla.policy.vla.configuration_wolfvla import ENCODED_STATES, WolfVLAConfig
-from wolfvla.policy.vla.fast_head import TASK_DIM, FlowMLP, TaskEstimator, VisionLanguageSummary, masked_mean
+from wolfvla.policy.vla.fast_head import FlowMLP, TaskEstimator, VisionLanguageSummary, masked_mean
 from wolfvla.policy.vla.networks import ActionExpert, VisionLanguageTokens
 
 VISION_CHANNELS, LANGUAGE_DIM = 1280, 384
@@ -99,13 +99,19 @@ def encoded_state(raw_states: np.ndarray, texts: list[str], encoding: str) -> np
     """What ``state_encoding`` feeds the fast head in place of the normalised state, computed
     from the raw full state: ``clone``, the clone's features; ``body``, the state without the
     world pose (``processor_clone.body_state``: the task reaches the head only through the
-    estimate and the tags' numbers, as the clone's goal reaches the clone)."""
+    estimate and the tags' numbers, as the clone's goal reaches the clone); ``body_family``,
+    the clone's features without the goal's offset (the body's state, the goal height and
+    the family one-hot parsed from the words)."""
     if encoding == "clone":
         return clone_features(raw_states, texts)
     if encoding == "body":
         from wolfvla.policy.clone.processor_clone import body_state
 
         return body_state(raw_states)
+    if encoding == "body_family":
+        from wolfvla.policy.clone.processor_clone import GOAL_OFFSET
+
+        return np.delete(clone_features(raw_states, texts), GOAL_OFFSET, axis=1)
     raise ValueError(f"state_encoding {encoding!r} is read as it is observed, not encoded")
 
 
@@ -183,17 +189,20 @@ class WolfVLAPolicy(PreTrainedPolicy):
             if config.task_frame != "base":
                 require_full_state(state_dim, f"task_frame={config.task_frame!r} moves the goal by the state's world "
                                               "pose", "set task_frame='base'")
+            from wolfvla.policy.clone.processor_clone import FAMILIES
+
             self.task = TaskEstimator(VISION_CHANNELS if config.uses_images else None, len(config.frame_offsets),
                                       LANGUAGE_DIM, 4 * numeric_dim if numeric_dim else 0, config.task_width,
                                       state_dim if config.task_state else 0, config.task_frame,
-                                      config.task_vision_width, config.task_vision_dropout, config.task_words_width)
+                                      config.task_vision_width, config.task_vision_dropout, config.task_words_width,
+                                      len(FAMILIES) if config.task_family else 0)
         elif config.vl_path != "none":
             self.summary = VisionLanguageSummary(config.vl_path if config.vl_path in ("wide", "variational")
                                                  else "narrow",
                                                  VISION_CHANNELS if config.uses_images else None,
                                                  len(config.frame_offsets), LANGUAGE_DIM, config.vl_width,
                                                  config.vl_dropout)
-        summary_dim = self.summary.dim if self.summary else TASK_DIM if self.task else 0
+        summary_dim = self.summary.dim if self.summary else self.task.dim if self.task else 0
         self.head = FlowMLP(action_dim, config.chunk_size, condition, summary_dim,
                             config.mlp_width, config.mlp_layers, gated=config.vl_path == "gated", film=config.film)
 
@@ -394,7 +403,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
                        numeric)
 
     def estimate_task(self, vision: Tensor | None, language: Tensor, language_mask: Tensor, batch: dict) -> Tensor:
-        """``vl_path="task"``: the estimator's [B, 4] (standardised) from pooled vision [B, F, C],
+        """``vl_path="task"``: the estimator's [B, 4] (standardised; then, with ``task_family``,
+        the family's probabilities) from pooled vision [B, F, C],
         the instruction's token states, the tags' numbers standardised as the head reads them
         (and, with ``task_state``, the state; the pooled vision and words are then kept for
         the steps until the next refresh)."""

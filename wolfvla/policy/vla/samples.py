@@ -118,10 +118,14 @@ class CachedSamples:
             from wolfvla.policy.vla.modeling_wolfvla import encoded_state
             self.clone = torch.from_numpy(encoded_state(state, [texts[e] for e in frames["episode_index"]],
                                                         config.state_encoding))
-        self.task_labels = self.task_estimate = None
+        self.task_labels = self.task_estimate = self.task_family = None
         if config.expert == "mlp" and config.vl_path == "task":  # what the full state says, before any mode
             from wolfvla.policy.vla.modeling_wolfvla import goal_offsets
             self.task_labels = goal_offsets(state, [texts[e] for e in frames["episode_index"]])
+            if config.task_family:  # each frame's family (the dataset's), the estimator's class label
+                from wolfvla.policy.clone.processor_clone import FAMILIES
+                family = dict(zip(table["episode_index"], table["family"]))
+                self.task_family = np.array([FAMILIES.index(family[e]) for e in frames["episode_index"]])
         plans = dict(zip(table["episode_index"], table["plan_id"])) if "plan_id" in table else {}
         self.plan = np.array([plans.get(e, e) for e in frames["episode_index"]])
         if state_mode != "full":  # what the policy will observe (the dataset keeps q, v)

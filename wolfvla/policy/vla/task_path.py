@@ -68,22 +68,29 @@ class EstimatorInputs:
             self.numeric = (samples.numeric.flatten(1).float() - policy.numeric_mean) / policy.numeric_std
         self.state = samples.state.float() if policy.task.needs_state else None  # normalised, as the head's
 
-    def __call__(self, estimator, index: torch.Tensor) -> torch.Tensor:
+    def __call__(self, estimator, index: torch.Tensor, parts: bool = False):
+        """What the head reads at these frames (``from_pooled``), or with ``parts`` the goal
+        and the family's logits that fitting scores."""
         text = self.text[index]
         vision = self.pooled[self.vision_rows[index]] if self.vision_rows is not None else None
-        return estimator.from_pooled(vision, self.words[text],
-                                     self.numeric[text] if self.numeric is not None else None,
-                                     self.state[index] if self.state is not None else None)
+        read = estimator.parts if parts else estimator.from_pooled
+        return read(vision, self.words[text], self.numeric[text] if self.numeric is not None else None,
+                    self.state[index] if self.state is not None else None)
 
 
 def _fit(inputs: EstimatorInputs, estimator, frames: np.ndarray, targets: torch.Tensor, steps: int,
-         generator: torch.Generator) -> None:
+         generator: torch.Generator, families: torch.Tensor | None = None) -> None:
+    """Squared error of the goal, plus the cross-entropy of the family (``families``: each
+    frame's index) where the estimator says it."""
     optimizer = torch.optim.AdamW(estimator.parameters(), lr=LR, weight_decay=WEIGHT_DECAY)
     pool = torch.from_numpy(frames)
     estimator.train()
     for _ in range(steps):
         index = pool[torch.randint(len(pool), (BATCH,), generator=generator)]
-        loss = ((inputs(estimator, index) - targets[index]) ** 2).mean()
+        goal, logits = inputs(estimator, index, parts=True)
+        loss = ((goal - targets[index]) ** 2).mean()
+        if logits is not None:
+            loss = loss + torch.nn.functional.cross_entropy(logits, families[index])
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         optimizer.step()
@@ -109,10 +116,11 @@ def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False)
     labels = samples.task_labels
     mean, std = labels.mean(0), np.maximum(labels.std(0), 1e-3)  # cos of the heading error may not vary
     targets = torch.from_numpy((labels - mean) / std).float()
+    families = torch.from_numpy(samples.task_family).long() if config.task_family else None
     fold = plan_folds(samples.plan, config.task_folds, seed)
     labels_only = config.task_training_estimate == "labels"  # the head reads the targets: no folds to fit
     folds = 0 if labels_only else int(fold.max()) + 1
-    estimates = torch.zeros_like(targets)
+    estimates = torch.zeros(len(targets), policy.task.dim)
     generator = torch.Generator().manual_seed(seed)
     template, inputs = policy.task, EstimatorInputs(policy, samples)
     statistics = (samples.state_mean[:POSE_DIM], samples.state_scale[:POSE_DIM], torch.from_numpy(mean),
@@ -124,22 +132,27 @@ def fit_task_path(policy, samples, seed: int, out: Path, progress: bool = False)
                 estimator = TaskEstimator(*template.arguments)
                 estimator.set_statistics(*statistics)
                 held_out = np.flatnonzero(fold == k)
-                _fit(inputs, estimator, np.flatnonzero(fold != k), targets, config.task_steps, generator)
+                _fit(inputs, estimator, np.flatnonzero(fold != k), targets, config.task_steps, generator, families)
                 estimates[held_out] = _predict(inputs, estimator, held_out)
             else:
-                _fit(inputs, template, np.arange(len(targets)), targets, config.task_steps, generator)
+                _fit(inputs, template, np.arange(len(targets)), targets, config.task_steps, generator, families)
     if labels_only:
-        estimates = targets.clone()
+        estimates = targets.clone() if families is None else \
+            torch.cat([targets, torch.nn.functional.one_hot(families, policy.task.families).float()], dim=-1)
         fitted = _predict(inputs, template, np.arange(len(targets)))  # in-sample: only how well it fits
-        error, kind = (fitted.numpy() - targets.numpy()) * std, "in_sample_rmse"
+        kind = "in_sample"
     else:
-        error, kind = (estimates.numpy() - targets.numpy()) * std, "cross_fitted_rmse"
+        fitted, kind = estimates, "cross_fitted"
+    error = (fitted[:, :len(TARGETS)].numpy() - targets.numpy()) * std
     samples.task_estimate = estimates
     np.save(out / ESTIMATES, estimates.numpy())
     report = {"frames": len(targets), "plans": int(len(set(samples.plan.tolist()))), "folds": folds,
               "steps_per_fit": config.task_steps, "head_reads": config.task_training_estimate,
-              kind: dict(zip(TARGETS, np.sqrt((error ** 2).mean(0)).round(4).tolist())),
+              f"{kind}_rmse": dict(zip(TARGETS, np.sqrt((error ** 2).mean(0)).round(4).tolist())),
               "target_std": dict(zip(TARGETS, labels.std(0).round(4).tolist()))}
+    if families is not None:  # how often the family read from the words is the episode's
+        report[f"{kind}_family_accuracy"] = round(float((fitted[:, len(TARGETS):].argmax(-1) == families)
+                                                        .float().mean()), 4)
     write_text_atomically(out / REPORT, json.dumps(report, indent=1))
     return report
 
