@@ -141,6 +141,12 @@ RUNGS = {r.name: r for r in [
              "the words (the clone's features without the goal's offset, which reaches the head only as the task "
              "estimate): is what keeps walk-around short (12/30, the clone's features through the same head "
              "28/30) the estimate in place of the parsed goal, or the family the head cannot tell?"),
+    Rung("wolfvla_clone_labels", "wolfvla_clone_inputs", {"task_training_estimate": "labels"},
+         why="wolfvla_clone_inputs with the head trained on the estimate's targets (the exact offset) instead of "
+             "cross-fitted estimates: the clone's features but for the family one-hot and closed loop the estimate "
+             "in place of the parsed goal. wolfvla_labels alone (13/30) kept the world pose and the DIST numbers, "
+             "which name the training plan; with both gone the head has only the offset to stop by, and "
+             "walk-around's presence flags (distance and angle, no other family's) already tell its family"),
     Rung("wolfvla_task_family", "wolfvla", {"task_family": True},
          why="the defaults with the task estimator also classifying the family from the words, its seven "
              "probabilities reaching the head beside the goal: the learnt counterpart of wolfvla_clone_family's "

@@ -236,8 +236,11 @@ def pool(out: Path, states: list[str]) -> None:
 
 def publish(out: Path, records: Path, dataset: Path) -> None:
     """``vla_small.md``, every evaluation's records (the seeds' and their pooled aggregate)
-    and the dataset's episode table (its statistics) into ``records``."""
+    and the dataset's episode table (its statistics) and Fig. 1's snapshots (drawn from its frames,
+    which the repository does not keep) into ``records``."""
     import shutil
+
+    from wolfvla.reports.dataset_figures import SNAPSHOTS, dataset_snapshots
 
     runs = (sorted(out.glob("eval/*/aggregate.csv")) + sorted(out.glob("eval/*/seed*/aggregate.csv")) +
             sorted(out.glob("ladder/*/seed*/aggregate.csv")))
@@ -245,6 +248,7 @@ def publish(out: Path, records: Path, dataset: Path) -> None:
     meta = records / "dataset" / "meta"
     meta.mkdir(parents=True, exist_ok=True)
     shutil.copy(dataset / "meta" / "wolfvla_episodes.parquet", meta / "wolfvla_episodes.parquet")
+    dataset_snapshots(dataset, records / "dataset" / SNAPSHOTS)
 
 
 def rewrite_from_records(records: Path, command: str) -> Path:

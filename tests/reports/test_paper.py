@@ -210,6 +210,14 @@ def test_paper_from_records_alone_pools_seeds_and_gives_intervals(studied, tmp_p
     # the commands that fill the gaps work in the checkout's data/runs, never in the records
     assert missing and not any(str(records) in m["command"] for m in missing)
     assert any("data/runs/tiny/dataset" in m["command"] for m in missing)
+    # Fig. 1 drawn when the records were published (vla_small.py --records) comes from them
+    from wolfvla.reports.dataset_figures import SNAPSHOTS
+
+    shutil.copyfile(layout.root / "paper" / SNAPSHOTS, records / "dataset" / SNAPSHOTS)
+    assert main(["paper", "--preset", "tiny", "--results", str(records), "--out", str(tmp_path / "again")]) == 0
+    again = json.loads((tmp_path / "again" / "paper.json").read_text())
+    assert SNAPSHOTS in again["written"] and not any("Fig. 1" in m["what"] for m in again["missing"])
+    assert (tmp_path / "again" / SNAPSHOTS).read_bytes() == (records / "dataset" / SNAPSHOTS).read_bytes()
 
 
 def test_paper_from_records_writes_nothing_into_them(studied, tmp_path, monkeypatch):

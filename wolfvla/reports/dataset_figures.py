@@ -47,6 +47,9 @@ def snapshot_rows(root: Path, per_family: int = 1) -> list[dict]:
     return rows
 
 
+SNAPSHOTS = "fig1_snapshots.png"  # the figure's name, in a paper's folder and in the dataset's records
+
+
 def dataset_snapshots(root: Path, path: Path) -> Path:
     return snapshot_grid(snapshot_rows(root), path,
                          "WOLF-VLA episodes: ego frames from the dataset, third person re-rendered from its states")

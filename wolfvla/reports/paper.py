@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -291,10 +292,14 @@ def regenerate(layout: RunsLayout, out: Path | str, preset: str, work: RunsLayou
                   for _, r in table.iterrows()]
         latex += [r"\bottomrule", r"\end{tabular}"]
         _write_table(out, "dataset_statistics", (markdown, "\n".join(latex)), report)
-        from wolfvla.reports.dataset_figures import dataset_snapshots
+        from wolfvla.reports.dataset_figures import SNAPSHOTS, dataset_snapshots
 
+        recorded = layout.dataset / SNAPSHOTS  # drawn from the frames when the records were published
         if (layout.dataset / "meta" / "info.json").exists():  # the frames: the whole dataset, not its records
-            report.written.append(dataset_snapshots(layout.dataset, out / "fig1_snapshots.png").name)
+            report.written.append(dataset_snapshots(layout.dataset, out / SNAPSHOTS).name)
+        elif recorded.exists():
+            shutil.copyfile(recorded, out / SNAPSHOTS)
+            report.written.append(SNAPSHOTS)
         else:
             report.missing.append(("Fig. 1's snapshots (the dataset's videos)", main))
     else:
