@@ -147,6 +147,14 @@ RUNGS = {r.name: r for r in [
              "in place of the parsed goal. wolfvla_labels alone (13/30) kept the world pose and the DIST numbers, "
              "which name the training plan; with both gone the head has only the offset to stop by, and "
              "walk-around's presence flags (distance and angle, no other family's) already tell its family"),
+    Rung("wolfvla_task_family_labels", "wolfvla_clone_labels", {"task_family": True},
+         why="wolfvla_clone_labels (WA 25/30, but 29 of its 30 stairs-up episodes fell on top after the third "
+             "step) with the family read from the words by the estimator: stairs up and up-and-down carry the "
+             "same tags, so the head cannot tell stopping on top from walking down, and the parsed one-hot "
+             "(wolfvla_clone_family) cut stairs-up's falls from 20 to 3"),
+    Rung("wolfvla_clone_family_labels", "wolfvla_clone_labels", {"state_encoding": "body_family"},
+         why="wolfvla_clone_labels with the family one-hot and goal height parsed as the clone parses them: "
+             "wolfvla_task_family_labels' upper bound"),
     Rung("wolfvla_task_family", "wolfvla", {"task_family": True},
          why="the defaults with the task estimator also classifying the family from the words, its seven "
              "probabilities reaching the head beside the goal: the learnt counterpart of wolfvla_clone_family's "
