@@ -54,9 +54,14 @@ class Rung:
 
 
 # the defaults until 2026-12-24 (flowing one action per query with the variational VL summary),
-# on which the rungs rooted at ``wolfvla_flow`` and ``state_numbers`` were measured
+# on which the rungs rooted at ``wolfvla_flow`` and ``state_numbers`` were measured; the head
+# read the raw state and the DIST numbers, and trained on cross-fitted task estimates, until
+# 2026-12-25 (``regression_task_polar_narrow`` is those defaults)
 FLOWING_DEFAULTS = {"head": "flow", "vl_path": "variational", "task_frame": "base", "task_vision_width": 32,
-                    "task_vision_dropout": 0.0}
+                    "task_vision_dropout": 0.0, "state_encoding": "raw", "head_dist_numbers": True,
+                    "task_training_estimate": "cross_fitted"}
+# the defaults of 2026-12-24 and 25, on which the rungs rooted here were measured on `small`
+CROSS_FITTED_DEFAULTS = "regression_task_polar_narrow"
 
 RUNGS = {r.name: r for r in [
     # every rung below flows a chunk of 16 (the defaults until 2026-12-22, when they were measured)
@@ -105,33 +110,36 @@ RUNGS = {r.name: r for r in [
          why="the same + FiLM of every layer by [time, conditioning]"),
     Rung("vl_variational_resampled", "vl_variational", {"instruction_resampling": True},
          why="the variational summary with resampled instructions"),
-    Rung("wolfvla", None, {}, image=True, why="the package's default settings"),
-    Rung("wolfvla_no_vl", "wolfvla", {"vl_path": "none"}, image=False,
+    Rung("wolfvla", None, {}, image=True, why="the package's default settings (since 2026-12-25 wolfvla_clone_labels'; "
+                                              "its runs on small are published as the default's, eval/wolfvla)"),
+    # the rungs below to wolfvla_body were measured on the defaults of 2026-12-24 and 25
+    # (CROSS_FITTED_DEFAULTS: the raw state, the DIST numbers, cross-fitted estimates)
+    Rung("wolfvla_no_vl", CROSS_FITTED_DEFAULTS, {"vl_path": "none"}, image=False,
          why="the defaults without their vision-language path: the state and the tags' plain numbers alone (the "
              "twin that says what the task estimate adds, with the world pose and without it)"),
-    Rung("wolfvla_clock_default", "wolfvla", {"clock": True},
+    Rung("wolfvla_clock_default", CROSS_FITTED_DEFAULTS, {"clock": True},
          why="the defaults with the seconds since reset in the conditioning: a squat's start and end look alike to "
              "a memoryless policy (on small the default's squat is 20/60, standing; the DAgger clones' squat rose "
              "from 42% to 93% with the clock)"),
-    Rung("wolfvla_words4", "wolfvla", {"task_words_width": 4},
+    Rung("wolfvla_words4", CROSS_FITTED_DEFAULTS, {"task_words_width": 4},
          why="the defaults with the instruction's words reaching the task estimator as 4 values, not 32: at 32 the "
              "fit learns each training plan's goal from its sentence (walk-around's goal missed by 0.12-0.14 m "
              "cross-fitted, benchmarks/results/task_fit_words.md)"),
-    Rung("wolfvla_words2", "wolfvla", {"task_words_width": 2},
+    Rung("wolfvla_words2", CROSS_FITTED_DEFAULTS, {"task_words_width": 2},
          why="the defaults with the words reaching the task estimator as 2 values (walk-around's goal missed by "
              "0.05 / 0.03 m cross-fitted, squat's by 0.14 m in x, benchmarks/results/task_fit_words.md)"),
-    Rung("wolfvla_labels", "wolfvla", {"task_training_estimate": "labels"},
+    Rung("wolfvla_labels", CROSS_FITTED_DEFAULTS, {"task_training_estimate": "labels"},
          why="the defaults with the head trained on the task estimate's targets (what the full state says) instead "
              "of cross-fitted estimates 0.05-0.14 m off per plan: closed loop the default's walk-around estimate "
              "stays 0.02-0.09 m from the goal while the robot stops 0.19-0.28 m short, and the same head with the "
              "clone's exact goal succeeds 28/30 (benchmarks/results/task_estimate_walk_around.md)"),
-    Rung("wolfvla_no_dist", "wolfvla", {"head_dist_numbers": False},
+    Rung("wolfvla_no_dist", CROSS_FITTED_DEFAULTS, {"head_dist_numbers": False},
          why="the defaults with the head not reading the DIST tag's numbers (how far the walk was at the start; "
              "the estimator still reads them, the head keeps their presence flags and the HEIGHT value): how far "
              "the task is reaches it only as the estimate, as the clone reads only its goal's offset (walk-around's "
              "L distances, 3.23-3.70 m, lie past every training one; there the default stops 0.15-0.30 m off "
              "and the clone succeeds 10/10)"),
-    Rung("wolfvla_clone_inputs", "wolfvla", {"state_encoding": "body", "head_dist_numbers": False},
+    Rung("wolfvla_clone_inputs", CROSS_FITTED_DEFAULTS, {"state_encoding": "body", "head_dist_numbers": False},
          why="the defaults with the head reading what the clone reads in place of the goal: the body's state "
              "(no world x, y, yaw) and of the tags only their presence flags and the HEIGHT value, the goal "
              "reaching it only as the task estimate; state_encoding=body and head_dist_numbers=False each alone "
@@ -146,24 +154,25 @@ RUNGS = {r.name: r for r in [
              "cross-fitted estimates: the clone's features but for the family one-hot and closed loop the estimate "
              "in place of the parsed goal. wolfvla_labels alone (13/30) kept the world pose and the DIST numbers, "
              "which name the training plan; with both gone the head has only the offset to stop by, and "
-             "walk-around's presence flags (distance and angle, no other family's) already tell its family"),
-    Rung("wolfvla_task_family_labels", "wolfvla_clone_labels", {"task_family": True},
-         why="wolfvla_clone_labels (WA 25/30, but 29 of its 30 stairs-up episodes fell on top after the third "
-             "step) with the family read from the words by the estimator: stairs up and up-and-down carry the "
+             "walk-around's presence flags (distance and angle, no other family's) already tell its family; the "
+             "package's defaults since 2026-12-25, its runs published as the default's (eval/wolfvla)"),
+    Rung("wolfvla_task_family_labels", "wolfvla", {"task_family": True},
+         why="the defaults (wolfvla_clone_labels: WA 25/30, but 29 of its 30 stairs-up episodes fell on top "
+             "after the third step) with the family read from the words by the estimator: stairs up and up-and-down carry the "
              "same tags, so the head cannot tell stopping on top from walking down, and the parsed one-hot "
              "(wolfvla_clone_family) cut stairs-up's falls from 20 to 3"),
-    Rung("wolfvla_clone_family_labels", "wolfvla_clone_labels", {"state_encoding": "body_family"},
-         why="wolfvla_clone_labels with the family one-hot and goal height parsed as the clone parses them: "
-             "wolfvla_task_family_labels' upper bound"),
-    Rung("wolfvla_task_family", "wolfvla", {"task_family": True},
-         why="the defaults with the task estimator also classifying the family from the words, its seven "
+    Rung("wolfvla_clone_family_labels", "wolfvla", {"state_encoding": "body_family"},
+         why="the defaults (wolfvla_clone_labels) with the family one-hot and goal height parsed as the clone "
+             "parses them: wolfvla_task_family_labels' upper bound"),
+    Rung("wolfvla_task_family", CROSS_FITTED_DEFAULTS, {"task_family": True},
+         why="the 12-24 defaults with the task estimator also classifying the family from the words, its seven "
              "probabilities reaching the head beside the goal: the learnt counterpart of wolfvla_clone_family's "
              "parsed one-hot, so that the head can tell a walk-around from a walk forward without the parser"),
-    Rung("wolfvla_lowest_height", "wolfvla", {"lowest_height": True},
+    Rung("wolfvla_lowest_height", CROSS_FITTED_DEFAULTS, {"lowest_height": True},
          why="the defaults with a memory of the base's deepest drop since the episode's start beside the state: a "
              "memoryless head sees the same standing robot before and after a squat, and the default's failed "
              "squats mostly never went down (benchmarks/results/small/ladder/wolfvla_body)"),
-    Rung("wolfvla_body", "wolfvla", {"state_encoding": "body"},
+    Rung("wolfvla_body", CROSS_FITTED_DEFAULTS, {"state_encoding": "body"},
          why="the defaults with the head reading the state without the world x, y and yaw (the estimator still "
              "moves its goal by them): where the goal is reaches the head only as the estimate and the tags' "
              "numbers, as the parsed goal reaches the clone (on small the default's walk-around walks 1.55x the "
@@ -208,7 +217,7 @@ RUNGS = {r.name: r for r in [
     Rung("regression_task_polar_narrow", "regression_task_polar", {"task_vision_width": 4, "task_vision_dropout": 0.5},
          why="the polar estimator with the camera, each frame's view projected to 4 values behind a dropout of 0.5 "
              "(cross-fitted 0.09 m, where 32 values without dropout missed by 0.26 m and no camera by 0.08 m): the "
-             "defaults since 2026-12-24, its runs published as the default's (eval/wolfvla)"),
+             "defaults of 2026-12-24 and 25, its runs published as the default's (eval/wolfvla) until 2026-12-25"),
     Rung("regression_origin_shift", "default_regression", {"origin_shift_m": 1.0},
          why="the regressing defaults trained on samples whose start seems up to 1 m further back along the task's "
              "axis"),

@@ -131,8 +131,9 @@ def table_rows(label: str, records: list[dict]) -> str:
     rates = family_rates(records)
     cells = [rate_with_interval(k, n) if n else "-" for k, n in rates.values()]
     fell = sum(bool(r["fell"]) for r in records)
+    held = sum(bool(r["success"]) for r in records)  # the hard success: reached, held, upright
     return (f"| {label} | {len(records)} | " + " | ".join(cells) +
-            f" | {average(rates, FAMILIES)} | {average(rates, PAPER_FAMILIES)} | {fell} |")
+            f" | {average(rates, FAMILIES)} | {average(rates, PAPER_FAMILIES)} | {fell} | {held} |")
 
 
 def outcomes(records: list[dict], family: str) -> dict[str, bool]:
@@ -174,9 +175,11 @@ def write_table(out: Path, command: str) -> Path:
              "Closed loop in MuJoCo on the evaluation split (unseen references, held-out object-colour pairs, "
              "perturbed starts): S/M/L x with and without distractors x 5 rollouts per family. Success with its "
              "95% Wilson interval (stairs: soft success, as the paper's Table I); averages are unweighted over "
-             "the seven families and over the paper's four (WF, WA, SU, SUD).", "",
-             "| policy | episodes | " + " | ".join(FAMILIES) + " | avg 7 | avg paper 4 | fell |",
-             "|---|---:|" + "---|" * len(FAMILIES) + "---:|---:|---:|"]
+             "the seven families and over the paper's four (WF, WA, SU, SUD). held: the episodes whose goal was "
+             "reached and held upright (the hard success: a stairs episode that climbs every step and then falls "
+             "is a full soft success, and not held).", "",
+             "| policy | episodes | " + " | ".join(FAMILIES) + " | avg 7 | avg paper 4 | fell | held |",
+             "|---|---:|" + "---|" * len(FAMILIES) + "---:|---:|---:|---:|"]
     for policy in ("expert", "clone", "clone-8k"):  # clone-8k: trained a fixed 8000 steps, the old default
         if (out / "eval" / policy / "aggregate.csv").exists():
             lines.append(table_rows(policy, episodes(out / "eval" / policy)))
@@ -193,7 +196,7 @@ def write_table(out: Path, command: str) -> Path:
     paper = {f: sum(TABLE_I_GROOT[f].values()) / len(TABLE_I_GROOT[f]) for f in TABLE_I_GROOT}
     lines.append("| GR00T-N1 (published, Table I; paper protocol, 20 per cell) | 480 | " +
                  " | ".join(f"{paper[f]:.1f}" if f in paper else "-" for f in FAMILIES) +
-                 f" | - | {TABLE_I_GROOT_AVERAGE:.1f} | - |")
+                 f" | - | {TABLE_I_GROOT_AVERAGE:.1f} | - | - |")
     if (out / "eval" / "clone" / "aggregate.csv").exists():
         control = episodes(out / "eval" / "clone")
         paired = [paired_rows(f"{label} {folder.name}", episodes(folder), control)

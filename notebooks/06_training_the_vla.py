@@ -28,6 +28,12 @@
 # state's pose moves it into the robot's frame every step. Wide vision-language features
 # name the training episode, and a head given them memorises episodes instead of learning
 # the feedback law (`benchmarks/results/vla_probe.md`); the estimate carries only the task.
+# The head itself reads what the hand-made clone reads: the body's state without the world
+# position and yaw, the tags' presence flags but not their distances, and in training the
+# exact goal the estimate stands for. Anything else that is constant over an episode (where
+# it started, how far the walk was) names the training plan; on `small` these defaults get
+# 84.1% over the seven tasks against 79.5% with the raw state and the numbers (three and
+# two seeds).
 # From the command line:
 #
 #     wolfvla train --policy wolfvla --preset small --dataset data/datasets/small --out data/vla/run
@@ -71,9 +77,10 @@ print(dataset, pd.read_parquet(dataset / "meta" / "wolfvla_episodes.parquet").sh
 # language are read every m = 3 control steps (GR00T's two rates); the task estimate
 # follows the state, and the action expert runs, every 30 ms step. The actions are deltas
 # from the *measured* joints, so running a chunk open loop would be replay, and replay
-# falls. The task estimator is fitted before the head, on folds of plans: the head trains
-# on estimates made by an estimator that never saw their plan, as wrong as they will be
-# on an unseen task.
+# falls. The task estimator is fitted before the head; the head trains on the goal the
+# estimate stands for (what the full state says), as the clone trains on its parsed goal,
+# and closed loop it follows the estimate (`task_training_estimate="cross_fitted"` trains
+# it on estimates from folds of plans their estimator never saw instead).
 
 # %%
 from wolfvla.policy.vla.modeling_wolfvla import WolfVLAPolicy
@@ -101,8 +108,9 @@ print(cache.path.name, "vision rows", cache.vision.shape, "instructions", len(ca
 # ## A short training run
 # The paper's recipe (AdamW, warm-up and cosine decay, gradient clipping) at the fast
 # head's batch of 256, LeRobot's checkpoint layout, a CSV log and the loss curve. The task
-# estimator is fitted first (six fits of 1500 steps; 100 here in the smoke run), its
-# cross-fitted error per target written to `task_fit.json`.
+# estimator is fitted first (1500 steps; 100 here in the smoke run), its error per target
+# on the training frames written to `task_fit.json` (held-out plans' errors with
+# `cross_fitted`).
 
 # %%
 from wolfvla.policy.vla.train import TrainSettings, train_vla
@@ -112,7 +120,8 @@ checkpoint = train_vla(dataset, work / "run", TrainSettings(steps=steps, save_ev
                        {"task_steps": 100} if SMOKE else None, cache_dir=cache_dir, progress=False)
 print(sorted(p.name for p in checkpoint.iterdir()))
 fit = json.loads((work / "run" / "task_fit.json").read_text())
-print(f"task estimator: {fit['plans']} plans in {fit['folds']} folds; cross-fitted RMSE", fit["cross_fitted_rmse"])
+error = next(key for key in fit if key.endswith("_rmse"))  # in_sample, or cross_fitted over folds of plans
+print(f"task estimator: {fit['plans']} plans, the head trained on {fit['head_reads']};", error, fit[error])
 log = pd.read_csv(work / "run" / "train_log.csv")
 plt.figure(figsize=(5, 2.5))
 plt.semilogy(log["step"], log["loss"])

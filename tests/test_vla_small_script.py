@@ -46,7 +46,11 @@ def test_train_only_trains_every_run_and_examines_nothing(tmp_path, monkeypatch)
     free = next(command for command, _ in commands if "ladder" in command[command.index("--out") + 1])
     # the rung's setting reaches training, on the flowing defaults it was measured on (its parent's)
     assert free[free.index("--set") + 1:] == ["head=flow", "vl_path=variational", "task_frame=base",
-                                              "task_vision_width=32", "task_vision_dropout=0.0", "vl_free_nats=2.0"]
+                                              "task_vision_width=32", "task_vision_dropout=0.0", "state_encoding=raw",
+                                              "head_dist_numbers=true", "task_training_estimate=cross_fitted",
+                                              "vl_free_nats=2.0"]
+    default = next(command for command, _ in commands if "eval" in command[command.index("--out") + 1])
+    assert "--set" not in default  # the default rung: the package's defaults, nothing pinned
     assert "--resume" in free
     assert not (out / "vla_small.md").exists()
 
@@ -106,6 +110,8 @@ def test_clone_seeds_train_with_their_seed_and_pool_in_the_table(tmp_path, monke
     rows = {line.split(" | ")[0].strip("| *"): line for line in table.splitlines() if line.startswith("| ")}
     assert "(1/2)" in rows["clone"] and "(2/2)" in rows["clone seed1"]
     assert "(3/4)" in rows["clone, 2 seeds pooled"]
+    # fell, then held (the hard successes) close each row
+    assert rows["clone"].endswith("| 0 | 1 |") and rows["clone, 2 seeds pooled"].endswith("| 0 | 3 |")
 
 
 def test_baselines_train_once_and_are_examined_both_ways(tmp_path, monkeypatch):

@@ -4,6 +4,7 @@ exactly, and the feature cache follows its dataset."""
 
 from __future__ import annotations
 
+import json
 import shutil
 
 import numpy as np
@@ -446,10 +447,14 @@ def test_origin_shifts_train_on_the_tiny_dataset_and_only_with_the_full_state(ti
     from wolfvla.policy.vla.train import TrainSettings, train_vla
 
     dataset, cache = tiny_vla["dataset"], tiny_vla["cache"]
-    small = {**{k: v for k, v in SMALL.items() if k != "image_size"}, "chunk_size": 1, "origin_shift_m": 0.5}
+    small = {**{k: v for k, v in SMALL.items() if k != "image_size"}, "chunk_size": 1, "origin_shift_m": 0.5,
+             "state_encoding": "raw"}
     train_vla(dataset, tmp_path / "shifted", TrainSettings(steps=2, log_every=1), small, progress=False,
               cache_dir=cache)
-    assert (tmp_path / "shifted" / "wolfvla_train.json").exists()
+    recorded = json.loads((tmp_path / "shifted" / "wolfvla_train.json").read_text())
+    # the run names every setting as resolved, not only what it changed from the day's defaults
+    assert recorded["config"]["origin_shift_m"] == 0.5 and recorded["config"]["state_encoding"] == "raw"
+    assert recorded["config"]["head_dist_numbers"] is False and "input_features" not in recorded["config"]
     with pytest.raises(ValueError, match="full state"):
         train_vla(dataset, tmp_path / "proprio", TrainSettings(steps=1, log_every=1, state="proprio"), small,
                   progress=False, cache_dir=cache)

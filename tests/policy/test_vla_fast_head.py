@@ -270,9 +270,10 @@ def test_the_lowest_height_remembers_the_deepest_drop_since_reset():
     at most (a squat that has ended reads its depth, one not begun reads 0); reset forgets."""
     from wolfvla.policy.vla.modeling_wolfvla import LOWEST_HEIGHT
 
-    config = small_config(lowest_height=True, vl_path="none")
+    config = small_config(lowest_height=True, vl_path="none", state_encoding="raw")
     policy = WolfVLAPolicy(config).eval()
-    assert policy.head.linears[0].in_features == WolfVLAPolicy(small_config(vl_path="none")).head.linears[0].in_features + 1
+    plain = WolfVLAPolicy(small_config(vl_path="none", state_encoding="raw"))
+    assert policy.head.linears[0].in_features == plain.head.linears[0].in_features + 1
     batch = {k: v for k, v in synthetic_batch(config, b=1).items() if k not in ("action", "action_is_pad")}
     column = 63  # after the raw state, before the tags' numbers
     given = policy._condition({**batch, LOWEST_HEIGHT: torch.tensor([[0.4]])})
@@ -341,7 +342,7 @@ def test_a_shifted_sample_keeps_the_goals_offset_and_its_action():
     from wolfvla.policy.vla.samples import CachedSamples
 
     samples = CachedSamples.__new__(CachedSamples)  # two walk-forward episodes of 2 frames
-    samples.config = small_config(vl_path="none", origin_shift_m=0.5)
+    samples.config = small_config(vl_path="none", origin_shift_m=0.5, state_encoding="raw")
     samples.frame, samples.end = np.array([0, 1, 0, 1]), np.array([2, 2, 4, 4])
     samples.state, samples.action = torch.randn(4, 63), torch.randn(4, 25)
     samples.state_scale = torch.full((63,), 0.8)
@@ -412,7 +413,7 @@ def test_tag_numbers_reach_the_head_standardised():
     reads it standardised like the state (statistics saved with the weights)."""
     from wolfvla.policy.vla.language import numeric_tag_features
 
-    policy = WolfVLAPolicy(small_config(vl_path="none"))
+    policy = WolfVLAPolicy(small_config(vl_path="none", state_encoding="raw"))
     texts = [f"Walk forward <DIST>{d:.2f} m</DIST> to the red cube" for d in np.linspace(1.25, 2.1, 20)]
     numeric = numeric_tag_features(texts, policy.config.numeric_tag_frequencies).flatten(1).numpy()
     stats = training_statistics(numeric, np.zeros((20, 25)))["observation.state"]
@@ -437,7 +438,7 @@ def test_without_dist_numbers_the_head_reads_only_the_height_and_the_estimator_s
     conditions, estimates = {}, {}
     for reads in (True, False):
         torch.manual_seed(0)
-        policy = WolfVLAPolicy(small_config(vl_path="task", head_dist_numbers=reads)).eval()
+        policy = WolfVLAPolicy(small_config(vl_path="task", head_dist_numbers=reads, state_encoding="raw")).eval()
         policy.set_numeric_statistics(stats["mean"], stats["std"])
         batch = synthetic_batch(policy.config, b=20)
         batch = {**batch, "vision_features": batch["vision_features"].mean(dim=(-2, -1)), "task": texts,

@@ -91,11 +91,13 @@ class FakeSamples:
 # the base-frame estimator with a wide view of the image (the defaults until 2026-12-24): the
 # fake samples below say what the image shows, and no world pose
 BASE = dict(task_frame="base", task_vision_width=32, task_vision_dropout=0.0)
+CROSS_FITTED = dict(task_training_estimate="cross_fitted")  # the head reads the labels by default
 
 
 def test_cross_fitted_estimates_are_honest_about_what_no_input_predicts(tmp_path):
     torch.manual_seed(0)
-    policy = WolfVLAPolicy(small_config(vl_path="task", task_steps=200, task_folds=5, task_width=32, **BASE))
+    policy = WolfVLAPolicy(small_config(vl_path="task", task_steps=200, task_folds=5, task_width=32, **BASE,
+                                        **CROSS_FITTED))
     samples = FakeSamples(policy.config)
     report = fit_task_path(policy, samples, seed=0, out=tmp_path)
     rmse, spread = report["cross_fitted_rmse"], report["target_std"]
@@ -142,7 +144,7 @@ def test_an_estimator_that_reads_the_state_learns_what_only_the_state_says_and_f
     recomputed every step from the current state, vision and words kept from the refresh."""
     torch.manual_seed(0)
     config = small_config(vl_path="task", task_state=True, task_steps=600, task_folds=5, task_width=32, chunk_size=1,
-                          **BASE)
+                          **BASE, **CROSS_FITTED)
     policy = WolfVLAPolicy(config)
     samples = FakeSamples(config)
     rng = np.random.default_rng(1)
@@ -152,7 +154,7 @@ def test_an_estimator_that_reads_the_state_learns_what_only_the_state_says_and_f
     report = fit_task_path(policy, samples, seed=0, out=tmp_path)
     assert report["cross_fitted_rmse"]["cos_heading_error"] < 0.6 * report["target_std"]["cos_heading_error"]
     blind = WolfVLAPolicy(small_config(vl_path="task", task_steps=600, task_folds=5, task_width=32, chunk_size=1,
-                                       **BASE))
+                                       **BASE, **CROSS_FITTED))
     blind_samples = FakeSamples(blind.config)
     blind_samples.task_labels = samples.task_labels
     (tmp_path / "blind").mkdir()
@@ -239,7 +241,7 @@ def test_a_world_frame_estimator_carries_one_goal_to_every_pose_where_a_base_fra
     reports = {}
     for name in (frame, "base"):
         config = small_config(vl_path="task", task_frame=name, task_steps=400, task_folds=5, task_width=32,
-                              chunk_size=1)
+                              chunk_size=1, **CROSS_FITTED)
         policy = WolfVLAPolicy(config)
         samples = FakeSamples(config)
         if raw is None:
@@ -286,6 +288,9 @@ def test_task_frame_is_checked(tiny_vla):
 
     assert make_config(tiny_vla["dataset"], state="proprio").task_frame == "base"
     assert make_config(tiny_vla["dataset"], state="full").task_frame == "polar"
+    # and reads its state as observed: the default body encoding drops the world pose it lacks
+    assert make_config(tiny_vla["dataset"], state="proprio").state_encoding == "raw"
+    assert make_config(tiny_vla["dataset"], state="full").state_encoding == "body"
     with pytest.raises(ValueError, match="full state"):
         WolfVLAPolicy(make_config(tiny_vla["dataset"], state="proprio", task_frame="polar"))
 
@@ -311,7 +316,7 @@ def test_task_family_is_read_from_the_words_and_reaches_the_head_as_probabilitie
     from wolfvla.policy.clone.processor_clone import FAMILIES
 
     torch.manual_seed(0)
-    settings = dict(vl_path="task", task_steps=200, task_folds=5, task_width=32, **BASE)
+    settings = dict(vl_path="task", task_steps=200, task_folds=5, task_width=32, **BASE, **CROSS_FITTED)
     policy = WolfVLAPolicy(small_config(task_family=True, **settings))
     assert policy.task.dim == TASK_DIM + len(FAMILIES)
     samples = FakeSamples(policy.config)
@@ -321,11 +326,13 @@ def test_task_family_is_read_from_the_words_and_reaches_the_head_as_probabilitie
     samples.language_mask = torch.ones(2, 3, dtype=torch.bool)
     samples.numeric = torch.zeros(2, 4, 2 * policy.config.numeric_tag_frequencies + 2)
     samples.task_family = np.where(samples.plan >= 5, FAMILIES.index("squat"), FAMILIES.index("walk_forward"))
+    torch.manual_seed(0)  # the folds' estimators drawn alike whatever the head's size
     report = fit_task_path(policy, samples, seed=0, out=tmp_path)
     assert samples.task_estimate.shape == (len(samples), TASK_DIM + len(FAMILIES))
     probabilities = samples.task_estimate[:, TASK_DIM:]
     np.testing.assert_allclose(probabilities.sum(-1).numpy(), 1.0, atol=1e-5)
-    assert report["cross_fitted_family_accuracy"] > 0.95  # chance is 0.5: plans it never saw
+    # chance is 0.5 on plans it never saw; over 12 draws of the initialisation 0.88-1.0
+    assert report["cross_fitted_family_accuracy"] > 0.8
     assert report["cross_fitted_rmse"]["sin_heading_error"] > 0.8 * report["target_std"]["sin_heading_error"]
     # the head reads the goal and the seven probabilities; closed loop the estimator gives both
     batch = synthetic_batch(policy.config, b=4)

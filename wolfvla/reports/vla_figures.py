@@ -25,6 +25,8 @@ def _dit_boxes(policy, trained: str) -> dict:
 
 
 def _mlp_boxes(policy, trained: str) -> dict:
+    from wolfvla.policy.vla.modeling_wolfvla import encoded_state_dim
+
     c = policy.config
     vl = policy.task if policy.task is not None else policy.summary
     if policy.task is not None:  # vl_path="task": a goal regressed from vision, words and numbers
@@ -32,8 +34,9 @@ def _mlp_boxes(policy, trained: str) -> dict:
     else:
         summary = "no VL path" if policy.summary is None else (
             f"VL summary ({c.vl_path})\n{policy.summary.dim} values\n{_count(policy.summary)}")
-    state = "clone features" if c.state_encoding == "clone" else f"state ({c.robot_state_feature.shape[0]})"
-    numbers = "\n+ tag numbers" if c.numeric_tags else ""
+    state = {"clone": "clone features", "body": f"body state ({encoded_state_dim('body')})",
+             "body_family": "body state + family"}.get(c.state_encoding, f"state ({c.robot_state_feature.shape[0]})")
+    numbers = ("\n+ tag numbers" if c.head_dist_numbers else "\n+ tag flags, height") if c.numeric_tags else ""
     return {"adapter": (2.7, 1.5, summary, trained if vl is not None else "white"),
             "proprio": (2.7, 0.0, f"conditioning:\n{state}{numbers}", "white"),
             "dit": (4.05, 0.8, f"D_act: {c.head} MLP\n{c.mlp_layers} x {c.mlp_width}"

@@ -18,7 +18,11 @@ steps, Beta(1.5, 1) flow time). Three defaults depart from them, each measured c
 `small` (``benchmarks/results/small/vla_small.md``): one action per query, not 16
 (``chunk_size``); a regression head, not flow matching (``head``); and vision and language
 reaching the head only as an estimate of where the goal is (``vl_path="task"``,
-``task_frame="polar"``), not as features of the scene and the words.
+``task_frame="polar"``), not as features of the scene and the words. And the head reads
+what the clone reads: the body's state without the world pose (``state_encoding="body"``),
+of the tags only their presence flags and the HEIGHT value (``head_dist_numbers``), and the
+exact goal in training (``task_training_estimate="labels"``): 84.1% over the seven tasks,
+89.4% over the paper's four, three seeds (the clone 82.1 / 86.4).
 The optimiser recipe is the paper's for the DiT and a from-scratch one for the MLP
 (``optimizer_lr=None`` picks it).
 """
@@ -87,11 +91,12 @@ class WolfVLAConfig(PreTrainedConfig):
     head_dist_numbers (mlp, ``vl_path="task"``): whether the head reads the DIST tag's
     numbers (distance, lateral offset, angle) beside their presence flags and the HEIGHT
     value; off, how far the task is reaches the head only as the task estimate, which the
-    estimator still works out from them, as the clone reads only its goal's offset. Why try
-    it: the DIST numbers say how far the walk was at the start, a constant of the episode;
-    walk-around's L distances (3.23-3.70 m) lie past every training one (1.22-3.38 m), and
-    there the default stops 0.15-0.30 m off where the clone, which never reads them,
-    succeeds 10/10.
+    estimator still works out from them, as the clone reads only its goal's offset. None
+    (the default): off on the task path, on elsewhere (without the estimate the numbers are
+    the head's only word on the goal). Why: the DIST numbers say how far the walk was at the
+    start, a constant of the episode that names the training plan; walk-around's L distances
+    (3.23-3.70 m) lie past every training one (1.22-3.38 m), and there the head that read
+    them stopped 0.15-0.30 m off where the clone, which never reads them, succeeds 10/10.
     film (mlp): what modulates every layer (one shared FiLM) beside the concatenated inputs:
     ``none`` (the default: the plain MLP over [noisy chunk, time, conditioning], the
     prototype's), ``time`` (the flow time alone) or ``time+condition`` (the state and the
@@ -105,7 +110,11 @@ class WolfVLAConfig(PreTrainedConfig):
     goal by the world pose) or ``body_family`` (the clone's features without the goal's
     offset: ``body`` and the goal height and the family one-hot that the clone's parser
     reads from the instruction's words; a diagnostic, the clone's inputs with the estimate
-    in place of the parsed goal).
+    in place of the parsed goal). ``body`` is the default, with ``head_dist_numbers`` off
+    and ``task_training_estimate="labels"``: together they took walk-around from 11/30 to
+    25/30 (seed 0) and the seven tasks from 79.5% (``raw``, two seeds) to 84.1% (three
+    seeds, ``benchmarks/results/small/vla_small.md``); each alone left walk-around where it
+    was. A ``proprio`` run reads ``raw`` (``make_config``): ``body`` needs the full state.
     vl_path (mlp): how vision and language reach the head. ``none``; ``wide`` (masked-mean
     MiniLM, 384, and mean-pooled EfficientNet cells through 1280 -> 128, concatenated to the
     conditioning: what names the episode); ``narrow`` (the language tokens attention-pooled
@@ -137,10 +146,10 @@ class WolfVLAConfig(PreTrainedConfig):
     projection behind it, which grows instead (25/40 over two seeds, 4 falls, the gates
     at |0.2| after training; ``benchmarks/results/vla_probe.md``).
     The default is ``task`` with ``task_frame="polar"`` and the image through 4 values behind
-    a 0.5 dropout: 79.5% over the seven tasks and 81.6% over the paper's four on `small` (two
-    seeds; the clone on the same data 82.1 / 86.4 over three seeds, ahead on walk-around and
-    squat), where ``variational`` (the default until 2026-12-24; it held 18/20 on the probe)
-    got 57.2% over the seven (seed 0).
+    a 0.5 dropout: with the raw state and the head reading the DIST numbers, 79.5% over the
+    seven tasks and 81.6% over the paper's four on `small` (two seeds; the defaults until
+    2026-12-25, ``regression_task_polar_narrow``), where ``variational`` (the default until
+    2026-12-24; it held 18/20 on the probe) got 57.2% over the seven (seed 0).
     instruction_resampling (mlp training): each sample reads a random phrasing of its own
     plan's task (templates and training paraphrases filled with the plan's numbers), so
     the words stop naming the episode. Off by default: it was the one switch between the
@@ -197,7 +206,8 @@ class WolfVLAConfig(PreTrainedConfig):
     learns how far to trust it. ``labels``: the targets themselves (what the full state says),
     so the head follows the estimate wherever it points, as the clone follows its parsed goal;
     closed loop it reads the estimator fitted on every plan either way (no folds are fitted).
-    Why try it: trained on per-plan errors of 0.05-0.14 m, the default's walk-around stops
+    ``labels`` is the default (with ``state_encoding="body"``, see there).
+    Why: trained on per-plan errors of 0.05-0.14 m, the cross-fitted head's walk-around stops
     0.19-0.28 m short with its own estimate 0.02-0.09 m from the goal
     (``benchmarks/results/task_estimate_walk_around.md``), where the same head with the clone's
     exact goal succeeds 28/30.
@@ -232,7 +242,7 @@ class WolfVLAConfig(PreTrainedConfig):
     mlp_width: int = 512
     mlp_layers: int = 3
     film: str = "none"
-    state_encoding: str = "raw"
+    state_encoding: str = "body"
     vl_path: str = "task"
     vl_width: int = 8
     vl_dropout: float = 0.3
@@ -248,7 +258,7 @@ class WolfVLAConfig(PreTrainedConfig):
     task_vision_width: int = 4
     task_vision_dropout: float = 0.5
     task_words_width: int = 32
-    task_training_estimate: str = "cross_fitted"
+    task_training_estimate: str = "labels"
     task_family: bool = False
     instruction_resampling: bool = False
     instruction_phrasings: int = 24
@@ -265,7 +275,7 @@ class WolfVLAConfig(PreTrainedConfig):
     max_instruction_tokens: int = 64
     numeric_tags: bool = True
     numeric_tag_frequencies: int = 0
-    head_dist_numbers: bool = True
+    head_dist_numbers: bool | None = None
     hidden_dim: int = 128
     num_heads: int = 4
     adapter_layers: int = 1
@@ -347,7 +357,10 @@ class WolfVLAConfig(PreTrainedConfig):
                                     or self.numeric_tag_frequencies):
             raise ValueError("origin_shift_m moves the raw world pose and the tags' plain numbers together: it needs "
                              "expert='mlp', state_encoding='raw', numeric_tags=True and numeric_tag_frequencies=0")
-        if not self.head_dist_numbers and (self.expert != "mlp" or self.vl_path != "task" or not self.numeric_tags):
+        reads_task = self.expert == "mlp" and self.vl_path == "task" and self.numeric_tags
+        if self.head_dist_numbers is None:  # off where the task estimate can stand for them, read elsewhere
+            self.head_dist_numbers = not reads_task
+        if not self.head_dist_numbers and not reads_task:
             raise ValueError("head_dist_numbers=False keeps the DIST numbers for the task estimator alone: it needs "
                              "expert='mlp', vl_path='task' and numeric_tags=True")
         if self.clock and self.expert != "mlp":

@@ -95,13 +95,14 @@ def clone_features(raw_states: np.ndarray, texts: list[str]) -> np.ndarray:
     return np.concatenate([features(s, Goal.from_instruction(t)) for s, t in zip(raw_states, texts)])
 
 
-def encoded_state(raw_states: np.ndarray, texts: list[str], encoding: str) -> np.ndarray:
+def encoded_state(raw_states: np.ndarray, texts: list[str] | None, encoding: str) -> np.ndarray:
     """What ``state_encoding`` feeds the fast head in place of the normalised state, computed
     from the raw full state: ``clone``, the clone's features; ``body``, the state without the
     world pose (``processor_clone.body_state``: the task reaches the head only through the
     estimate and the tags' numbers, as the clone's goal reaches the clone); ``body_family``,
     the clone's features without the goal's offset (the body's state, the goal height and
-    the family one-hot parsed from the words)."""
+    the family one-hot parsed from the words). ``texts`` (the instructions) may be None for
+    ``body``, which reads none."""
     if encoding == "clone":
         return clone_features(raw_states, texts)
     if encoding == "body":
@@ -304,8 +305,8 @@ class WolfVLAPolicy(PreTrainedPolicy):
             features = batch.get(CLONE_FEATURES)
             if features is None:
                 raw = (state * self.state_std + self.state_mean).cpu().numpy()
-                features = torch.from_numpy(encoded_state(raw, list(batch["task"]),
-                                                          self.config.state_encoding)).to(state.device)
+                texts = None if self.config.state_encoding == "body" else list(batch["task"])  # body: no words
+                features = torch.from_numpy(encoded_state(raw, texts, self.config.state_encoding)).to(state.device)
             state = (features - self.clone_mean) / self.clone_std
         if self.config.clock:
             state = torch.cat([state, clock.to(device=state.device, dtype=state.dtype).reshape(-1, 1)], dim=-1)

@@ -104,8 +104,9 @@ def policy_features(dataset: Path | str, image: bool, state: str = "full") -> tu
 
 def make_config(dataset: Path | str, image: bool = True, state: str = "full", **overrides):
     """A WolfVLAConfig for the dataset, with ``overrides`` (``--set key=value``) applied. A
-    ``proprio`` policy (no world pose) estimates the task in the base frame unless
-    ``task_frame`` is given: the default polar frame needs the pose to move its goal."""
+    ``proprio`` policy (no world pose) estimates the task in the base frame and reads its
+    state as observed unless ``task_frame`` or ``state_encoding`` is given: the default polar
+    frame needs the pose to move its goal, the default ``body`` encoding the full state."""
     from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
 
     known = {f.name for f in fields(WolfVLAConfig)}
@@ -113,10 +114,22 @@ def make_config(dataset: Path | str, image: bool = True, state: str = "full", **
     if unknown:
         raise ValueError(f"unknown WOLF-VLA setting(s) {unknown}")
     if state == "proprio":
-        overrides = {"task_frame": "base", **overrides}
+        overrides = {"task_frame": "base", "state_encoding": "raw", **overrides}
     inputs, outputs = policy_features(dataset, image, state)
     return WolfVLAConfig(input_features=inputs, output_features=outputs, device="cpu", push_to_hub=False,
                          **overrides)
+
+
+def resolved_settings(config) -> dict:
+    """Every WOLF-VLA setting of ``config`` as it was resolved (LeRobot's own fields left out):
+    a run's ``overrides`` are read against the defaults of their day, which move."""
+    from lerobot.configs import PreTrainedConfig
+
+    from wolfvla.policy.vla.configuration_wolfvla import WolfVLAConfig
+
+    base = {f.name for f in fields(PreTrainedConfig)}
+    return {f.name: json.loads(json.dumps(getattr(config, f.name), default=str))
+            for f in fields(WolfVLAConfig) if f.name not in base}
 
 
 def set_input_statistics(policy, samples, stats: dict) -> None:
@@ -209,7 +222,8 @@ def train_vla(dataset: Path | str, out: Path | str, settings: TrainSettings = Tr
         shutil.rmtree(out, ignore_errors=True)
         out.mkdir(parents=True)
         write_text_atomically(out / SETTINGS, json.dumps({
-            "settings": asdict(settings), "overrides": overrides, "dataset": str(dataset), "cache": cache.path.name,
+            "settings": asdict(settings), "overrides": overrides, "config": resolved_settings(config),
+            "dataset": str(dataset), "cache": cache.path.name,
             "episodes": samples.episodes, "frames": len(samples), "batch_size": batch_size,
             "texts": len(cache.texts),
             "parameters_trained": sum(p.numel() for p in policy.parameters())}, indent=1))
