@@ -417,3 +417,40 @@ def test_a_wolfvla_learner_drives_a_round_from_its_own_observation(one_squat, ti
     state = arrays["state"]
     recomputed = np.array([expert.joint_targets(k, s[:32], s[32:]) - s[7:32] for k, s in enumerate(state)])
     np.testing.assert_allclose(arrays["action"], recomputed, rtol=0, atol=1e-12)
+
+
+def test_a_wolfvla_round_retrains_from_the_learners_feature_cache(tmp_path):
+    """The aggregate's training reads the cache folder the learner's run read (its
+    ``observation.json``), where the learner's episodes are already encoded; without a
+    record, or with the folder gone, the default folder."""
+    from wolfvla.policy.observation import Observation
+    from wolfvla.studies.dagger import learner_cache
+
+    checkpoint, cache = tmp_path / "pretrained_model", tmp_path / "study" / "cache"
+    checkpoint.mkdir()
+    assert learner_cache(checkpoint) is None
+    Observation(cache={"folder": str(cache), "vision": "v", "refresh_every": 3, "texts": 1}).save(checkpoint)
+    assert learner_cache(checkpoint) is None  # recorded, but not on this machine
+    cache.mkdir(parents=True)
+    assert learner_cache(checkpoint) == cache
+
+
+def test_a_round_killed_in_its_training_resumes_from_its_collected_dataset(one_squat, one_round, learner,
+                                                                           tmp_path, monkeypatch):
+    """``wolfvla dagger --resume`` after a kill between the collection and the round's end:
+    the finished dataset is kept (not collected again, not refused) and the round trains."""
+    import shutil
+
+    import wolfvla.dagger.collect as collect_module
+    import wolfvla.studies.dagger as rounds
+    from wolfvla.cli import main
+
+    out = tmp_path / "rounds"
+    shutil.copytree(one_round[0], out / "round-1" / "dataset")  # collected, then killed in training
+    trained = []
+    monkeypatch.setattr(collect_module, "collect", lambda *a, **k: pytest.fail("collected again"))
+    monkeypatch.setattr(rounds, "retrain", lambda policy, dataset, folder, *a: trained.append(dataset) or policy)
+    monkeypatch.setattr(rounds, "validate_learner", lambda *a, **k: {"success": 0.0})
+    argv = ["dagger", "--policy", learner, "--dataset", str(one_squat[0]), "--out", str(out), "--rounds", "1"]
+    assert main(argv + ["--resume"]) == 0
+    assert trained == [out / "round-1" / "dataset"] and (out / "round-1" / "round.json").exists()

@@ -111,7 +111,7 @@ def retrain(policy: str, dataset: Path, out: Path, config: RoundsConfig, resume:
         else:
             settings, overrides = preset.vla.training(steps=config.train_steps)
         return str(train_vla(dataset, out, settings, overrides, resume=resume and out.exists(),
-                             init=folder if config.retrain == "continue" else None))
+                             init=folder if config.retrain == "continue" else None, cache_dir=learner_cache(folder)))
     if kind in ("act", "diffusion"):
         from wolfvla.policy.lerobot_baselines import BaselineSettings, train_baseline
 
@@ -125,6 +125,17 @@ def retrain(policy: str, dataset: Path, out: Path, config: RoundsConfig, resume:
         return str(train_baseline(kind, dataset, out, settings, resume=resume and out.exists()))
     raise ValueError(f"--policy {policy}: {kind} is not a learned policy that can be retrained "
                      "(a clone.pt, or a wolfvla, act or diffusion checkpoint)")
+
+
+def learner_cache(checkpoint: Path) -> Path | None:
+    """The feature cache folder the learner was trained from (its ``observation.json``), so that
+    a round's aggregate encodes only its new episodes, the learner's copied from there; None
+    (the default folder) when the checkpoint does not say or the folder is gone."""
+    from wolfvla.policy.observation import Observation
+
+    observation = Observation.load(checkpoint)
+    folder = Path(observation.cache["folder"]) if observation is not None and observation.cache else None
+    return folder if folder is not None and folder.is_dir() else None
 
 
 def validate_learner(checkpoint: str, out: Path, config: RoundsConfig, workers: int,
