@@ -30,6 +30,8 @@ RUNS = [  # (folder, who collected and how, how the clones were trained, the lea
     ("clone-early", "8000-step clone (the defaults)", "40 epochs", True),
     ("clone-early-clock", "8000-step clone (the defaults); round 1 collected again (seventeenth session), "
      "each later round by the last round's seed-0 clock clone", "40 epochs, with the clock", False),
+    ("wolfvla", "WOLF-VLA, the default since 2026-12-25 (seed 0; beta 0.3, cut 0.1 m from the plan)",
+     "WOLF-VLA, 25,000 steps x 256 from scratch", False),
 ]
 EXTRA = [  # (run folder, its seed folders' pattern, round, label, who collected, how the clones were trained)
     ("clone-early", "clock/seed*", 1, "clone-early, clock", "8000-step clone (the defaults)",
