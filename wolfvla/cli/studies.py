@@ -305,8 +305,7 @@ def cmd_dagger(args) -> int:
     from wolfvla.dagger.collect import check_round
     from wolfvla.dagger.slots import DaggerJob
     from wolfvla.generate import check_backend
-    from wolfvla.generate.staging import staging_for
-    from wolfvla.studies.dagger import first_round, learner_kind, numbered, run_rounds
+    from wolfvla.studies.dagger import collected, first_round, learner_kind, numbered, run_rounds
 
     out = require_out_folder(args.out)
     if out.exists() and any(out.iterdir()) and not args.resume:
@@ -329,11 +328,9 @@ def cmd_dagger(args) -> int:
         if not (Path(args.dataset) / "meta" / "info.json").exists():
             raise ValueError(f"--dataset {args.dataset} is not a dataset (no meta/info.json)")
         first = first_round(dagger, args.dataset)  # after the rounds the dataset already holds
-        collected = out / f"round-{first}" / "dataset"
-        # a round killed after its collection (in its training or validation) resumes from there
-        finished = args.resume and (collected / "meta" / "info.json").exists() and not staging_for(collected).exists()
-        if not (out / f"round-{first}" / "round.json").exists() and not finished:
-            check_round(DaggerJob(numbered(dagger, rounds, first), args.policy, args.dataset), collected, args.resume)
+        target = out / f"round-{first}" / "dataset"
+        if not (out / f"round-{first}" / "round.json").exists() and not (args.resume and collected(target)):
+            check_round(DaggerJob(numbered(dagger, rounds, first), args.policy, args.dataset), target, args.resume)
     records = run_rounds(args.policy, args.dataset, out, dagger, rounds, workers=args.workers, backend=args.backend,
                          address=args.address, resume=args.resume, references_dir=args.references)
     for record in records:

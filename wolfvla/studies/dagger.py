@@ -176,6 +176,14 @@ def first_round(dagger, dataset: Path | str) -> int:
     return dagger.round + rounds_held(dataset)
 
 
+def collected(target: Path) -> bool:
+    """Whether a round's dataset was written whole (killed after it, in its training or
+    validation, the round resumes from there): its info.json, and no staging area left."""
+    from wolfvla.generate.staging import staging_for
+
+    return (Path(target) / "meta" / "info.json").exists() and not staging_for(target).exists()
+
+
 def numbered(dagger, config: RoundsConfig, r: int):
     """Round ``r``'s settings: its number, and beta decayed by it (``beta * beta_decay**(r-1)``)."""
     return replace(dagger, round=r, beta=dagger.beta * config.beta_decay ** (r - 1))
@@ -188,7 +196,6 @@ def run_rounds(policy: str, dataset: Path | str, out: Path | str, dagger, config
     from wolfvla.dagger.collect import collect
     from wolfvla.dagger.slots import DaggerJob
     from wolfvla.dataset.writer import STATISTICS
-    from wolfvla.generate.staging import staging_for
 
     out = Path(out)
     records = []
@@ -204,7 +211,7 @@ def run_rounds(policy: str, dataset: Path | str, out: Path | str, dagger, config
         round_config = numbered(dagger, config, r)
         job = DaggerJob(round_config, str(policy), str(dataset))
         target = folder / "dataset"
-        if not (target / "meta" / "info.json").exists() or staging_for(target).exists():
+        if not collected(target):
             summary = collect(job, target, workers, backend, address, resume=resume, progress=progress)
         else:  # written before a kill in the training or validation that follows
             summary = json.loads((target / "meta" / "wolfvla_info.json").read_text())["dagger"][-1]
